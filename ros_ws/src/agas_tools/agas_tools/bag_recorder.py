@@ -19,14 +19,14 @@ After each discovery that added topics the node publishes the sorted list of rec
 one per line, on ``~/topics`` (std_msgs/String, latched): ``agas drop --bag`` waits for it
 before it releases the canopy, so that no epoch is missed.
 
-No message that reached the recorder is lost: SIGINT is held off while messages are written,
-and when the node is destroyed (``spin_node`` does it on SIGINT, SIGTERM or shutdown) it first
-writes what its subscriptions still have queued, then closes the bag (storage flushed,
-metadata.yaml written). Only SIGKILL loses data.
+No message that reached the recorder is lost: a SIGINT or SIGTERM never interrupts a write
+(``spin_node`` only flags it and stops spinning between callbacks), and when the node is
+destroyed (``spin_node`` does it on SIGINT, SIGTERM or shutdown) it first writes what its
+subscriptions still have queued, then closes the bag (storage flushed, metadata.yaml written).
+Only SIGKILL loses data.
 """
 from __future__ import annotations
 
-import signal
 from functools import partial
 from pathlib import Path
 
@@ -59,8 +59,6 @@ PARAMS = (
           'a topic may queue between two executor passes without loss', 1, 1_000_000),
 )
 
-#: Signals held off while a message is written (SIGINT raises KeyboardInterrupt anywhere).
-_HELD = {signal.SIGINT}
 #: Most messages one callback writes from a subscription's queue (then other topics' turn).
 MAX_BATCH = 1000
 
@@ -154,12 +152,8 @@ class BagRecorder(Node):
         """
         if self._writer is None:
             return                      # closed: nothing is recorded any more
-        signal.pthread_sigmask(signal.SIG_BLOCK, _HELD)
-        try:
-            self._writer.write(connection, self.get_clock().now().nanoseconds, raw)
-            self._take_queued(subscription, connection, MAX_BATCH)
-        finally:
-            signal.pthread_sigmask(signal.SIG_UNBLOCK, _HELD)
+        self._writer.write(connection, self.get_clock().now().nanoseconds, raw)
+        self._take_queued(subscription, connection, MAX_BATCH)
 
     def _take_queued(self, subscription, connection, limit: int) -> None:
         clock, write = self.get_clock(), self._writer.write
@@ -172,19 +166,15 @@ class BagRecorder(Node):
 
     def close(self) -> int | None:
         """Write what the subscriptions still hold (at most a full queue each), then flush and
-        close the bag (metadata.yaml is complete afterwards), SIGINT held off throughout;
-        returns the number of messages written, or None if it was closed already. Works after
-        the context has been shut down."""
+        close the bag (metadata.yaml is complete afterwards); returns the number of messages
+        written, or None if it was closed already. Works after the context has been shut
+        down."""
         if self._writer is None:
             return None
-        signal.pthread_sigmask(signal.SIG_BLOCK, _HELD)
-        try:
-            for subscription, connection in self._recording.values():
-                self._take_queued(subscription, connection, self._depth)
-            writer, self._writer = self._writer, None
-            writer.close()
-        finally:
-            signal.pthread_sigmask(signal.SIG_UNBLOCK, _HELD)
+        for subscription, connection in self._recording.values():
+            self._take_queued(subscription, connection, self._depth)
+        writer, self._writer = self._writer, None
+        writer.close()
         return sum(writer.counts.values())
 
     def destroy_node(self) -> None:
