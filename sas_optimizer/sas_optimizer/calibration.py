@@ -15,7 +15,7 @@ Method, for a fixed b:
 
 For b well below the loop bandwidth σe²/σc² is proportional to b on these cases, so
 only W1·b is identifiable: the RMS keeps falling slowly as b → 0 (:data:`B_PROFILE`,
-printed by :func:`main`).  b itself is a documented choice within the range that meets
+printed by :func:`report`).  b itself is a documented choice within the range that meets
 the Table II target (RMS <= 0.3 for b <= 0.35 rad/s): 0.2 rad/s, which keeps a margin to
 the target and stays out of the b → 0 regime in which the JACC conditions with a small
 1/Tθ2 (high altitude) get ratings that grow without bound (see ``docs/paper_pilot.md``).
@@ -24,16 +24,13 @@ The command amplitude does not enter any rating; it scales 3σ(δ̇e).  It is se
 :func:`calibrate_command_rms` so that the thesis Table VI gains sit on the 0.5 rad/s
 rate limit at the five Table XII conditions.
 
-Run ``python -m sas_optimizer.calibration [--figures DIR] [--json] [--quick]``
-(``agas sas calibrate``).
+``agas sas calibrate [--quick] [--json] [--figures DIR]`` prints :func:`report` and writes
+:func:`figures`.
 """
 
 from __future__ import annotations
 
-import argparse
-import json
 import math
-import sys
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -47,7 +44,7 @@ from .rating import (COMMAND_BREAK_FREQUENCY, COMMAND_RMS, F8_INV_T_THETA2, W1, 
                      RatingWeights)
 
 __all__ = ['B_PROFILE', 'CaseFit', 'CalibrationResult', 'RMS_ANCHORS', 'predict_table_ii',
-           'fit_for_b', 'calibrate', 'calibrate_command_rms', 'main']
+           'fit_for_b', 'calibrate', 'calibrate_command_rms', 'report', 'figures']
 
 #: Command break frequencies (rad/s) of the calibration profile.
 B_PROFILE = (0.02, 0.05, 0.1, 0.15, 0.2, 0.3, 0.5, 0.7, 1.0)
@@ -300,7 +297,8 @@ def calibrate_command_rms(aircraft: Aircraft | None = None, anchors=RMS_ANCHORS,
     return rms, rates
 
 
-def _figures(result: CalibrationResult, directory: str) -> list[str]:
+def figures(result: CalibrationResult, directory: str) -> list[str]:
+    """Write the calibration figures (PNG) to ``directory``; returns their paths."""
     import os
 
     import matplotlib
@@ -348,7 +346,10 @@ def _figures(result: CalibrationResult, directory: str) -> list[str]:
     return paths
 
 
-def _report(result: CalibrationResult) -> str:
+def report(result: CalibrationResult, command_rms: tuple[float, list[float]] | None = None
+           ) -> str:
+    """Plain-text table of the fit; with ``command_rms`` (the result of
+    :func:`calibrate_command_rms`) also the command amplitude line."""
     lines = [f'W1 = {result.W1:.4f}   W2 = {result.W2:.4f} 1/s   b = '
              f'{result.command_break_frequency:g} rad/s   1/Ttheta2 = '
              f'{result.inv_T_theta2:.4f} 1/s   tau = {result.tau:g} s',
@@ -365,32 +366,9 @@ def _report(result: CalibrationResult) -> str:
     for q in result.profile:
         lines.append(f'profile b={q["b"]:<5g} W1={q["W1"]:8.3f} W2={q["W2"]:6.3f} '
                      f'1/Tt2={q["inv_T_theta2"]:6.3f} RMS={q["rms"]:.3f}')
+    if command_rms is not None:
+        rms, rates = command_rms
+        lines.append(f'command rms (thesis Table VI gains on the rate limit at FC {RMS_ANCHORS}): '
+                     f'{rms:.5f} rad; 3-sigma rates {", ".join(f"{r:.3f}" for r in rates)} '
+                     'rad/s')
     return '\n'.join(lines)
-
-
-def main(argv: list[str] | None = None) -> int:
-    """Print the Table II fit; ``--quick`` evaluates the current constants only."""
-    parser = argparse.ArgumentParser(prog='sas_optimizer.calibration', description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument('--quick', action='store_true',
-                        help='evaluate the constants in rating.py instead of refitting')
-    parser.add_argument('--figures', metavar='DIR', help='write PNG figures to DIR')
-    parser.add_argument('--json', action='store_true', help='print the result as JSON')
-    args = parser.parse_args(sys.argv[1:] if argv is None else argv)
-    result = predict_table_ii() if args.quick else calibrate()
-    rms, rates = calibrate_command_rms()
-    if args.json:
-        print(json.dumps({**result.to_dict(), 'command_rms': rms,
-                          'command_rms_anchor_rates': rates}, indent=2))
-    else:
-        print(_report(result))
-        print(f'command rms (thesis Table VI gains on the rate limit at FC {RMS_ANCHORS}): '
-              f'{rms:.5f} rad; 3-sigma rates {", ".join(f"{r:.3f}" for r in rates)} rad/s')
-    if args.figures:
-        for path in _figures(result, args.figures):
-            print(f'wrote {path}', file=sys.stderr)
-    return 0 if result.success else 1
-
-
-if __name__ == '__main__':
-    raise SystemExit(main())

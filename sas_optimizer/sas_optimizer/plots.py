@@ -2,7 +2,7 @@
 
 Each function takes results (or the problem to evaluate) and a path, writes one PNG and
 returns its path.  Used by ``agas sas design --out DIR`` and by
-``python -m sas_optimizer.studies --figures DIR`` (``docs/figures/sas_*.png``).
+``agas sas studies --figures DIR`` (``docs/figures/sas_*.png``).
 """
 
 from __future__ import annotations

@@ -13,15 +13,14 @@ Zα, Mα, Mq, Zδ, Mδ for the 16 flight conditions of Table IV from
    (aeroelastic) correction fixed by the two Mach-3 anchors FC 9 and FC 13.
 
 The resulting table is stored in ``data/jacc.yaml``; a test checks that the file
-equals :func:`reconstruct` and meets the Table XII constraints.  Run
-``python -m sas_optimizer.reconstruction`` to print the table and the fragment
-check.  The method is described in ``docs/paper_pilot.md`` (§ Table V).
+equals :func:`reconstruct` and meets the Table XII constraints.  ``agas sas
+reconstruction [--yaml]`` prints the table and the fragment check (:func:`report`).  The
+method is described in ``docs/paper_pilot.md`` (§ Table V).
 """
 
 from __future__ import annotations
 
 import json
-import sys
 from dataclasses import dataclass
 
 import numpy as np
@@ -29,7 +28,7 @@ import numpy as np
 from .aircraft import Aircraft, load_jacc
 
 __all__ = ['ANCHORS', 'FRAGMENTS', 'FRAGMENT_TOLERANCE', 'SPLIT_KNOTS', 'DerivativeRow',
-           'reconstruct', 'fragment_check', 'main']
+           'reconstruct', 'fragment_check', 'report']
 
 #: Flight conditions whose (ωsp, ζsp) are printed in thesis Table XII (hard constraints).
 ANCHORS = (1, 3, 5, 9, 13)
@@ -195,35 +194,32 @@ def fragment_check(aircraft: Aircraft | None = None) -> list[dict]:
     return out
 
 
-def main(argv: list[str] | None = None) -> int:
-    """Print the reconstructed Table V and the fragment check."""
-    argv = sys.argv[1:] if argv is None else argv
-    ac = load_jacc()
+def report(aircraft: Aircraft | None = None, yaml: bool = False) -> str:
+    """Plain text: the reconstructed Table V with ωsp, ζsp, and the fragment check; with
+    ``yaml`` also the rows in the ``data/jacc.yaml`` form (value, tag, note)."""
+    ac = load_jacc() if aircraft is None else aircraft
     rows = reconstruct(ac)
-    print('FC   Mach   qbar    Z_alpha     M_alpha      M_q       Z_delta     M_delta'
-          '    omega_sp zeta_sp')
+    lines = ['FC   Mach   qbar    Z_alpha     M_alpha      M_q       Z_delta     M_delta'
+             '    omega_sp zeta_sp']
     for i, r in rows.items():
         fc = ac[i].with_derivatives(Z_alpha=r.Z_alpha, M_alpha=r.M_alpha, M_q=r.M_q,
                                     Z_delta=r.Z_delta, M_delta=r.M_delta)
-        print(f'{i:2d} {fc.mach:6.2f} {fc.qbar:6.0f} {r.Z_alpha:10.5f} {r.M_alpha:11.5f} '
-              f'{r.M_q:10.5f} {r.Z_delta:10.5f} {r.M_delta:11.5f} {fc.omega_sp:8.4f} '
-              f'{fc.zeta_sp:7.4f}')
-    print('\nfragment check (ratio = reading / scaled model):')
+        lines.append(f'{i:2d} {fc.mach:6.2f} {fc.qbar:6.0f} {r.Z_alpha:10.5f} '
+                     f'{r.M_alpha:11.5f} {r.M_q:10.5f} {r.Z_delta:10.5f} {r.M_delta:11.5f} '
+                     f'{fc.omega_sp:8.4f} {fc.zeta_sp:7.4f}')
+    lines.append('\nfragment check (ratio = reading / scaled model):')
     for f in fragment_check(ac):
         state = 'knot' if f['knot'] else ('used' if f['used'] else 'not used')
-        print(f"FC{f['fc']:>2} {f['derivative']:8s} {f['raw']!r:12s} reading {f['reading']:9.4f} "
-              f"model {f['model']:9.4f} ratio {f['ratio']:6.3f}  {state}")
-    if '--yaml' in argv:
-        print()
+        lines.append(f"FC{f['fc']:>2} {f['derivative']:8s} {f['raw']!r:12s} reading "
+                     f"{f['reading']:9.4f} model {f['model']:9.4f} ratio {f['ratio']:6.3f}  "
+                     f'{state}')
+    if yaml:
+        lines.append('')
         for i, r in rows.items():
-            print(f'  # FC {i}')
+            lines.append(f'  # FC {i}')
             for name in ('Z_alpha', 'M_alpha', 'M_q', 'Z_delta', 'M_delta'):
                 tag, note = r.tags[name]
                 note = note if note.replace('-', '').isalnum() else json.dumps(note)
-                print(f'      {name}: {{value: {getattr(r, name):.10g}, tag: {tag}, '
-                      f'note: {note}}}')
-    return 0
-
-
-if __name__ == '__main__':
-    raise SystemExit(main())
+                lines.append(f'      {name}: {{value: {getattr(r, name):.10g}, tag: {tag}, '
+                             f'note: {note}}}')
+    return '\n'.join(lines)

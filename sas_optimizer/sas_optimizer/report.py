@@ -1,17 +1,16 @@
 """Tables and figures of ``docs/paper_pilot.md``: the JACC design against the thesis.
 
-``python -m sas_optimizer.report [--figures DIR]`` prints the Markdown tables (Table V
-reconstruction, Table VI side by side, the Kn = 0 variant, Tables VII and IX) and writes
-the figures ``paper_pilot_*.png``.  The Table II calibration figures come from
+``agas sas report [--figures DIR]`` prints :func:`jacc_report`: the Markdown tables (Table V
+reconstruction, Table VI side by side, the Kn = 0 variant, Tables VII and IX) and the
+figures ``paper_pilot_*.png``.  The Table II calibration figures come from
 :mod:`sas_optimizer.calibration`.
 """
 
 from __future__ import annotations
 
-import argparse
 import math
 import os
-import sys
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -20,7 +19,7 @@ from .optimize import (TABLE_VI_FLIGHT_CONDITIONS, SASResult, design_all, evalua
                        jacc_problem)
 from .reconstruction import fragment_check
 
-__all__ = ['table_v', 'table_vi', 'higher_order', 'main']
+__all__ = ['Report', 'table_v', 'table_vi', 'higher_order', 'jacc_report']
 
 
 def _fmt(v, spec):
@@ -163,33 +162,31 @@ def _figures(ac: Aircraft, designs: dict, designs_kn0: dict, directory: str) -> 
     return paths
 
 
-def main(argv: list[str] | None = None) -> int:
-    """Print the Markdown tables; ``--figures DIR`` also writes the PNG figures."""
-    parser = argparse.ArgumentParser(prog='sas_optimizer.report', description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument('--figures', metavar='DIR', help='write PNG figures to DIR')
-    parser.add_argument('--workers', type=int, default=2)
-    args = parser.parse_args(sys.argv[1:] if argv is None else argv)
+@dataclass(frozen=True)
+class Report:
+    """A Markdown report of the docs, the figures it wrote and whether every design
+    succeeded."""
+
+    markdown: str
+    figures: list[str]
+    success: bool
+
+
+def jacc_report(workers: int = 2, figures_dir: str | None = None) -> Report:
+    """The Markdown tables of ``docs/paper_pilot.md`` (Table V reconstruction, Table VI side
+    by side, the Kn = 0 variant, Tables VII and IX); with ``figures_dir`` also its figures
+    ``paper_pilot_*.png``."""
     ac = load_jacc()
-    print('## Table V (reconstructed)\n')
-    print(table_v(ac))
     fcs = TABLE_VI_FLIGHT_CONDITIONS
-    designs = dict(zip(fcs, design_all(ac, fcs, workers=args.workers), strict=True))
-    kn0 = dict(zip(fcs, design_all(ac, fcs, workers=args.workers, fixed={'Kn': 0.0}),
+    designs = dict(zip(fcs, design_all(ac, fcs, workers=workers), strict=True))
+    kn0 = dict(zip(fcs, design_all(ac, fcs, workers=workers, fixed={'Kn': 0.0}),
                    strict=True))
-    print('\n## Table VI, 9th order\n')
-    print(table_vi(ac, designs))
-    print('\n## Table VI, 9th order, Kn = 0\n')
-    print(table_vi(ac, kn0))
-    print('\n## Tables VII and IX (9th-order gains in the 13th- and 14th-order models)\n')
-    print(_table_vii_ix(ac, designs, higher_order(ac, designs)))
-    bad = [r for r in list(designs.values()) + list(kn0.values())
-           if not isinstance(r, SASResult) or not r.success]
-    if args.figures:
-        for path in _figures(ac, designs, kn0, args.figures):
-            print(f'wrote {path}', file=sys.stderr)
-    return 1 if bad else 0
-
-
-if __name__ == '__main__':
-    raise SystemExit(main())
+    parts = ['## Table V (reconstructed)\n', table_v(ac),
+             '\n## Table VI, 9th order\n', table_vi(ac, designs),
+             '\n## Table VI, 9th order, Kn = 0\n', table_vi(ac, kn0),
+             '\n## Tables VII and IX (9th-order gains in the 13th- and 14th-order models)\n',
+             _table_vii_ix(ac, designs, higher_order(ac, designs))]
+    ok = all(isinstance(r, SASResult) and r.success
+             for r in list(designs.values()) + list(kn0.values()))
+    paths = _figures(ac, designs, kn0, figures_dir) if figures_dir else []
+    return Report('\n'.join(parts), paths, ok)

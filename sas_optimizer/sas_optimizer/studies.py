@@ -17,16 +17,14 @@ Thesis ch. VI, "Recommendations for Future Study":
 :func:`step_study` check the designs against the Design Challenge requirements
 (:mod:`sas_optimizer.responses`).
 
-``python -m sas_optimizer.studies [--figures DIR] [--workers N]`` prints the Markdown
-tables of ``docs/sas_service.md`` and writes its figures ``sas_*.png``.
+``agas sas studies [--figures DIR] [--workers N]`` prints :func:`study_report`: the
+Markdown tables of ``docs/sas_service.md`` and its figures ``sas_*.png``.
 """
 
 from __future__ import annotations
 
-import argparse
 import math
 import os
-import sys
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, replace
 
@@ -38,13 +36,14 @@ from .optimize import (TABLE_VI_FLIGHT_CONDITIONS, PaperPilotProblem, SASResult,
                        evaluate_pilot, evaluate_sas, jacc_problem, with_lag)
 from .pilot import LAG_TIME_CONSTANT, TI_BOUNDS
 from .rating import RatingWeights
+from .report import Report
 from .responses import gust_response, normalising_time, nz_step_response, short_period
 
 __all__ = [
     'STUDY_FCS', 'SIMULATED_FCS', 'W_Q_SWEEP', 'W_NZ_STUDY', 'ANALOG_GUST_SIGMA',
     'PREFILTER_VARIANTS', 'PrefilterVariantProblem', 'design_conditions',
     'rating_term_study', 'lag_study', 'lag_curve', 'prefilter_study', 'table_ix_variants',
-    'gust_study', 'step_study', 'main',
+    'gust_study', 'step_study', 'study_report',
 ]
 
 #: The high-frequency, low-damping conditions FC 5 and 9 that the thesis singles out
@@ -446,85 +445,77 @@ def _lag_figure(ac, designs, path) -> str:
     return _save(fig, path)
 
 
-def main(argv: list[str] | None = None) -> int:
-    """Print the study tables (Markdown); ``--figures DIR`` writes the figures."""
-    parser = argparse.ArgumentParser(prog='sas_optimizer.studies', description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument('--figures', metavar='DIR', help='write the PNG figures to DIR')
-    parser.add_argument('--workers', type=int, default=2)
-    args = parser.parse_args(sys.argv[1:] if argv is None else argv)
+def study_report(workers: int = 2, figures_dir: str | None = None) -> Report:
+    """The Markdown tables of ``docs/sas_service.md`` (gust and step checks, future work 1-3,
+    the Table IX readings); with ``figures_dir`` also its figures ``sas_*.png``."""
     ac = load_jacc()
+    out: list[str] = []
     fcs = TABLE_VI_FLIGHT_CONDITIONS
-    designs = dict(zip(fcs, design_conditions(_problems(ac, fcs), args.workers), strict=True))
+    designs = dict(zip(fcs, design_conditions(_problems(ac, fcs), workers), strict=True))
 
-    print('## Gust response (13th order, no pilot, σ = 5 ft/s)\n')
+    out.append('## Gust response (13th order, no pilot, σ = 5 ft/s)\n')
     gust_rows = gust_study(ac, designs)
-    print(_table(['FC', 'q̄ (psf)', 'n_z rms (g)', '< 0.1 g', 'SAS off', 'thesis gains',
-                  'σ = 2.82 ft/s', '|Zα|/g·σ (g)'],
-                 [[r['fc'], f"{r['qbar']:.0f}", f"**{r['nz_rms']:.3f}**",
-                   'yes' if r['meets'] else 'no', _f(r['nz_rms_sas_off']),
-                   _f(r['nz_rms_thesis_gains']), _f(r['nz_rms_analog_gust']),
-                   _f(r['feedthrough'])] for r in gust_rows]))
+    out.append(_table(['FC', 'q̄ (psf)', 'n_z rms (g)', '< 0.1 g', 'SAS off', 'thesis gains',
+                       'σ = 2.82 ft/s', '|Zα|/g·σ (g)'],
+                      [[r['fc'], f"{r['qbar']:.0f}", f"**{r['nz_rms']:.3f}**",
+                        'yes' if r['meets'] else 'no', _f(r['nz_rms_sas_off']),
+                        _f(r['nz_rms_thesis_gains']), _f(r['nz_rms_analog_gust']),
+                        _f(r['feedthrough'])] for r in gust_rows]))
 
-    print('\n## n_z step responses against the reconstructed envelopes (13th order)\n')
+    out.append('\n## n_z step responses against the reconstructed envelopes (13th order)\n')
     steps = step_study(ac, designs)
     yes = {True: 'in', False: 'out'}
-    print(_table(['FC', 'τ (s)', 'design', 'spike', 'peak', '+ pre-filter', 'spike',
-                  'thesis gains', 'spike', 'peak', '+ pre-filter', 'spike'],
-                 [[r['fc'], f"{r['tau']:g}", yes[r['inside']], _f(r['spike'], '.2f'),
-                   _f(r['peak'], '.2f'), yes[r['inside_pf']], _f(r['spike_pf'], '.2f'),
-                   yes[r['thesis_inside']], _f(r['thesis_spike'], '.2f'),
-                   _f(r['thesis_peak'], '.2f'), yes[r['thesis_inside_pf']],
-                   _f(r['thesis_spike_pf'], '.2f')] for r in steps]))
+    out.append(_table(['FC', 'τ (s)', 'design', 'spike', 'peak', '+ pre-filter', 'spike',
+                       'thesis gains', 'spike', 'peak', '+ pre-filter', 'spike'],
+                      [[r['fc'], f"{r['tau']:g}", yes[r['inside']], _f(r['spike'], '.2f'),
+                        _f(r['peak'], '.2f'), yes[r['inside_pf']], _f(r['spike_pf'], '.2f'),
+                        yes[r['thesis_inside']], _f(r['thesis_spike'], '.2f'),
+                        _f(r['thesis_peak'], '.2f'), yes[r['thesis_inside_pf']],
+                        _f(r['thesis_spike_pf'], '.2f')] for r in steps]))
 
-    print('\n## Future work 1: pitch-rate or n_z term in the rating\n')
-    rating_rows = rating_term_study(ac, workers=args.workers)
-    print(_table(['FC', 'W_q (s²)', 'W_nz (rad²/g²)', 'PR SAS off', 'PR', 'improvement',
-                  'Kq (s)', 'Kn (rad/g)', 'Kδ', '3σδ̇e', 'TL (s)', 'ωsp (rad/s)', 'ζsp'],
-                 [[r['fc'], f"{r['W_q']:g}", f"{r['W_nz']:g}", _f(r['rating_sas_off']),
-                   _f(r['rating']), f"**{_f(r['improvement'])}**", _f(r['Kq']),
-                   _f(r['Kn'], '.4f'), _f(r['Kdelta'], '.2f'), _f(r['rate_3sigma']),
-                   _f(r['TL']), _f(r['omega_sp'], '.2f'), _f(r['zeta_sp'], '.2f')]
-                  for r in rating_rows]))
+    out.append('\n## Future work 1: pitch-rate or n_z term in the rating\n')
+    rating_rows = rating_term_study(ac, workers=workers)
+    out.append(_table(['FC', 'W_q (s²)', 'W_nz (rad²/g²)', 'PR SAS off', 'PR', 'improvement',
+                       'Kq (s)', 'Kn (rad/g)', 'Kδ', '3σδ̇e', 'TL (s)', 'ωsp (rad/s)', 'ζsp'],
+                      [[r['fc'], f"{r['W_q']:g}", f"{r['W_nz']:g}", _f(r['rating_sas_off']),
+                        _f(r['rating']), f"**{_f(r['improvement'])}**", _f(r['Kq']),
+                        _f(r['Kn'], '.4f'), _f(r['Kdelta'], '.2f'), _f(r['rate_3sigma']),
+                        _f(r['TL']), _f(r['omega_sp'], '.2f'), _f(r['zeta_sp'], '.2f')]
+                       for r in rating_rows]))
 
-    print('\n## Future work 2: pilot lag optimised\n')
-    lag = lag_study(ac, designs, workers=args.workers)
-    print(_table(['FC', 'PR off, TI 0.1', 'PR off, TI free', 'TI* off (s)', 'PR SAS, TI 0.1',
-                  'PR SAS, TI free', 'TI* SAS (s)'],
-                 [[r['fc'], _f(r['off_rating_fixed']), _f(r['off_rating_free']),
-                   _f(r['off_TI'], '.2f'), _f(r['sas_rating_fixed']), _f(r['sas_rating_free']),
-                   _f(r['sas_TI'], '.2f')] for r in lag['evaluations']]))
-    print()
-    print(_table(['FC', 'Kq', 'Kn', 'Kδ', 'TI (s)', 'TL (s)', 'PR', 'PR (TI 0.1)',
-                  'PR off', 'PR off (TI 0.1)', '3σδ̇e'],
-                 [[r['fc'], _f(r['Kq']), _f(r['Kn'], '.4f'), _f(r['Kdelta'], '.2f'),
-                   _f(r['TI']), _f(r['TL']), _f(r['rating']), _f(r['rating_fixed_TI']),
-                   _f(r['rating_sas_off']), _f(r['rating_sas_off_fixed_TI']),
-                   _f(r['rate_3sigma'])] for r in lag['designs']]))
+    out.append('\n## Future work 2: pilot lag optimised\n')
+    lag = lag_study(ac, designs, workers=workers)
+    out.append(_table(['FC', 'PR off, TI 0.1', 'PR off, TI free', 'TI* off (s)', 'PR SAS, TI 0.1',
+                       'PR SAS, TI free', 'TI* SAS (s)'],
+                      [[r['fc'], _f(r['off_rating_fixed']), _f(r['off_rating_free']),
+                        _f(r['off_TI'], '.2f'), _f(r['sas_rating_fixed']),
+                        _f(r['sas_rating_free']), _f(r['sas_TI'], '.2f')]
+                       for r in lag['evaluations']]))
+    out.append('')
+    out.append(_table(['FC', 'Kq', 'Kn', 'Kδ', 'TI (s)', 'TL (s)', 'PR', 'PR (TI 0.1)',
+                       'PR off', 'PR off (TI 0.1)', '3σδ̇e'],
+                      [[r['fc'], _f(r['Kq']), _f(r['Kn'], '.4f'), _f(r['Kdelta'], '.2f'),
+                        _f(r['TI']), _f(r['TL']), _f(r['rating']), _f(r['rating_fixed_TI']),
+                        _f(r['rating_sas_off']), _f(r['rating_sas_off_fixed_TI']),
+                        _f(r['rate_3sigma'])] for r in lag['designs']]))
 
-    print('\n## Future work 3: SAS optimised with the pre-filter in the loop\n')
-    pf_rows = prefilter_study(ac, designs, workers=args.workers)
-    print(_table(['FC', 'PR 9th', '9th gains + pf', '3σδ̇e', 'thesis IX', 'Kq', 'Kn', 'Kδ',
-                  'PR opt. with pf', '3σδ̇e', 'TL (s)', 'spike 9th gains', 'spike opt.'],
-                 [[r['fc'], _f(r['rating_9']), _f(r['rating_9_in_14']), _f(r['rate_9_in_14']),
-                   _f(r['thesis_ix_rating']), _f(r['Kq']), _f(r['Kn'], '.4f'),
-                   _f(r['Kdelta'], '.2f'), f"**{_f(r['rating'])}**", _f(r['rate_3sigma']),
-                   _f(r['TL']), _f(r['spike_9_gains'], '.2f'), _f(r['spike_14_gains'], '.2f')]
-                  for r in pf_rows]))
+    out.append('\n## Future work 3: SAS optimised with the pre-filter in the loop\n')
+    pf_rows = prefilter_study(ac, designs, workers=workers)
+    out.append(_table(['FC', 'PR 9th', '9th gains + pf', '3σδ̇e', 'thesis IX', 'Kq', 'Kn', 'Kδ',
+                       'PR opt. with pf', '3σδ̇e', 'TL (s)', 'spike 9th gains', 'spike opt.'],
+                      [[r['fc'], _f(r['rating_9']), _f(r['rating_9_in_14']), _f(r['rate_9_in_14']),
+                        _f(r['thesis_ix_rating']), _f(r['Kq']), _f(r['Kn'], '.4f'),
+                        _f(r['Kdelta'], '.2f'), f"**{_f(r['rating'])}**", _f(r['rate_3sigma']),
+                        _f(r['TL']), _f(r['spike_9_gains'], '.2f'), _f(r['spike_14_gains'], '.2f')]
+                       for r in pf_rows]))
 
-    print('\n## Table IX readings (ΔPR = PR with pre-filter − PR 9th; 3σδ̇e)\n')
+    out.append('\n## Table IX readings (ΔPR = PR with pre-filter − PR 9th; 3σδ̇e)\n')
     ix_rows = table_ix_variants(ac, designs)
     variants = list(PREFILTER_VARIANTS) + ['pilot-held']
-    print(_table(['FC', 'thesis Δ', 'thesis 3σ'] + [f'{v} Δ / 3σ' for v in variants],
-                 [[r['fc'], _f(r['thesis_delta'], '+.2f'), _f(r['thesis_rate'], '.2f')]
-                  + [f"{_f(r[f'{v}_delta'], '+.2f')} / {_f(r[f'{v}_rate'], '.2f')}"
-                     for v in variants] for r in ix_rows]))
-    if args.figures:
-        for path in _figures(ac, designs, rating_rows, lag, pf_rows, ix_rows, gust_rows,
-                             args.figures):
-            print(f'wrote {path}', file=sys.stderr)
-    return 0 if all(r.success for r in designs.values()) else 1
-
-
-if __name__ == '__main__':
-    raise SystemExit(main())
+    out.append(_table(['FC', 'thesis Δ', 'thesis 3σ'] + [f'{v} Δ / 3σ' for v in variants],
+                      [[r['fc'], _f(r['thesis_delta'], '+.2f'), _f(r['thesis_rate'], '.2f')]
+                       + [f"{_f(r[f'{v}_delta'], '+.2f')} / {_f(r[f'{v}_rate'], '.2f')}"
+                          for v in variants] for r in ix_rows]))
+    paths = (_figures(ac, designs, rating_rows, lag, pf_rows, ix_rows, gust_rows, figures_dir)
+             if figures_dir else [])
+    return Report('\n'.join(out), paths, all(r.success for r in designs.values()))

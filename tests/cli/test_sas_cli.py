@@ -101,6 +101,25 @@ def test_calibrate_quick_json(agas):
     assert obj['command_rms'] == pytest.approx(0.0316, abs=1e-3)
 
 
+
+def test_reconstruction_prints_table_v_on_the_table_xii_anchors(agas):
+    proc = agas('sas', 'reconstruction')
+    assert proc.returncode == 0, proc.stderr
+    rows = {int(line.split()[0]): line.split() for line in proc.stdout.splitlines()
+            if line[:2].strip().isdigit()}
+    assert sorted(rows) == list(range(1, 17))
+    # thesis Table XII: FC 1 ωsp 1.26 rad/s, ζsp 0.238; FC 3 4.30, 0.386
+    assert rows[1][-2:] == ['1.2600', '0.2380'] and rows[3][-2:] == ['4.3000', '0.3860']
+    assert 'fragment check' in proc.stdout
+
+
+@pytest.mark.parametrize('action', ['report', 'studies'])
+def test_doc_reports_refuse_zero_workers_before_designing(agas, action):
+    proc = agas('sas', action, '--workers', '0')
+    assert proc.returncode == 2 and proc.stdout == ''
+    assert proc.stderr.strip() == 'agas sas: error: --workers: must be >= 1, got 0'
+
+
 @pytest.mark.ros
 def test_node_process_serves_and_stops_on_sigint(ros_context, interrupt):
     """``agas run sas_optimizer sas_design_node``: a client in this process gets an answer

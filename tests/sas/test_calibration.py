@@ -1,6 +1,5 @@
 """Calibration of W1, W2, b and the F-8 1/Tθ2 on thesis Table II (original pilot model)."""
 
-import json
 
 import numpy as np
 import pytest
@@ -50,11 +49,15 @@ def test_new_pilot_model_rates_the_f8_cases_higher(f8, table_ii):
         assert 0.2 < new.rating - orig[fc.id] < 1.2
 
 
-def test_main_prints_the_fit_and_writes_figures(tmp_path, capsys):
-    assert calibration.main(['--quick', '--json', '--figures', str(tmp_path)]) == 0
-    out = json.loads(capsys.readouterr().out)
-    assert out['rms_b'] <= 0.3 and out['worst_b']['case'] == 'PK'
+def test_report_states_the_fit_and_the_figures_are_written(tmp_path):
+    result = calibration.predict_table_ii()
+    assert result.rms_b <= 0.3 and result.worst_b[0] == 'PK'
+    text = calibration.report(result, (0.0316, [0.5, 0.5]))
+    assert f'vs column b: RMS {result.rms_b:.3f}' in text and 'PK' in text
+    assert 'command rms' in text and '0.03160 rad' in text
+    paths = calibration.figures(result, str(tmp_path))
     assert (tmp_path / 'paper_pilot_calibration.png').stat().st_size > 10_000
+    assert [str(tmp_path / 'paper_pilot_calibration.png')] == paths[:1]
 
 
 def test_command_rms_puts_the_thesis_gains_on_the_rate_limit():

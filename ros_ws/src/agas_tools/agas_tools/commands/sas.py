@@ -1,4 +1,5 @@
-"""``agas sas``: Paper Pilot SAS design, evaluation of fixed gains, rating calibration.
+"""``agas sas``: Paper Pilot SAS design, evaluation of fixed gains, rating calibration,
+and the reports of the docs (tables and figures).
 
 Runs the :mod:`sas_optimizer` engine in this process (several flight conditions in worker
 processes), with the same request validation and results as the ``sas_design_node``
@@ -72,6 +73,34 @@ def add_parser(sub) -> None:
     c.add_argument('--json', action='store_true', help='print the result as JSON')
     c.add_argument('--figures', metavar='DIR', help='write the calibration figures to DIR')
     c.set_defaults(func=run_calibrate)
+
+    r = actions.add_parser('report', help='the tables and figures of docs/paper_pilot.md',
+                           description='Design all Table VI conditions (also with Kn = 0) and '
+                                       'print the Markdown tables of docs/paper_pilot.md: '
+                                       'Table V reconstruction, Table VI side by side, Tables '
+                                       'VII and IX (sas_optimizer.report).')
+    _docs_options(r)
+    r.set_defaults(func=run_report)
+
+    s = actions.add_parser('studies', help='the studies and figures of docs/sas_service.md',
+                           description='Gust and step checks, the thesis future work 1-3 and '
+                                       'the Table IX readings as Markdown tables '
+                                       '(sas_optimizer.studies).')
+    _docs_options(s)
+    s.set_defaults(func=run_studies)
+
+    t = actions.add_parser('reconstruction', help='the reconstructed thesis Table V',
+                           description='The reconstructed JACC stability derivatives with '
+                                       'the fragment check (sas_optimizer.reconstruction).')
+    t.add_argument('--yaml', action='store_true',
+                   help='also print the rows in the data/jacc.yaml form')
+    t.set_defaults(func=run_reconstruction)
+
+
+def _docs_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument('--figures', metavar='DIR', help='write the PNG figures to DIR')
+    p.add_argument('--workers', type=int, default=2, metavar='N',
+                   help='processes for the designs (default 2)')
 
 
 def _fc_id(text: str) -> int | str:
@@ -157,14 +186,13 @@ def _aircraft(args: argparse.Namespace):
 def run_design(args: argparse.Namespace) -> int:
     source, ac = _aircraft(args)
     held = _hold(args.hold)
-    if args.workers < 1:
-        raise CliError(f'--workers: must be >= 1, got {args.workers}')
+    workers = _workers(args)
     requests = []
     for fc in _fc_ids(args, ac):
         fields = _fields(args, fc)
         fields.update(held, n_starts=args.starts, seed=args.seed)
         requests.append(_request(fields, source, evaluate=False))
-    results = _run(requests, args.workers)
+    results = _run(requests, workers)
     rows = [_row(r, ac) for r in results]
     if args.out:
         _write_out(args.out, rows, results, requests, ac)
@@ -193,10 +221,48 @@ def run_evaluate(args: argparse.Namespace) -> int:
 
 def run_calibrate(args: argparse.Namespace) -> int:
     from sas_optimizer import calibration
-    argv = (['--quick'] if args.quick else []) + (['--json'] if args.json else [])
+    result = calibration.predict_table_ii() if args.quick else calibration.calibrate()
+    rms, rates = calibration.calibrate_command_rms()
+    if args.json:
+        print_json({**result.to_dict(), 'command_rms': rms, 'command_rms_anchor_rates': rates})
+    else:
+        sys.stdout.write(calibration.report(result, (rms, rates)) + '\n')
     if args.figures:
-        argv += ['--figures', args.figures]
-    return calibration.main(argv)
+        _wrote(calibration.figures(result, args.figures))
+    return EXIT_OK if result.success else EXIT_FAILED
+
+
+def run_report(args: argparse.Namespace) -> int:
+    from sas_optimizer import report
+    return _print_report(report.jacc_report(_workers(args), args.figures))
+
+
+def run_studies(args: argparse.Namespace) -> int:
+    from sas_optimizer import studies
+    return _print_report(studies.study_report(_workers(args), args.figures))
+
+
+def run_reconstruction(args: argparse.Namespace) -> int:
+    from sas_optimizer import reconstruction
+    sys.stdout.write(reconstruction.report(yaml=args.yaml) + '\n')
+    return EXIT_OK
+
+
+def _workers(args: argparse.Namespace) -> int:
+    if args.workers < 1:
+        raise CliError(f'--workers: must be >= 1, got {args.workers}')
+    return args.workers
+
+
+def _print_report(rep) -> int:
+    sys.stdout.write(rep.markdown + '\n')
+    _wrote(rep.figures)
+    return EXIT_OK if rep.success else EXIT_FAILED
+
+
+def _wrote(paths: list[str]) -> None:
+    for path in paths:
+        sys.stderr.write(f'wrote {path}\n')
 
 
 def _run(requests: list, workers: int) -> list[dict]:
@@ -292,5 +358,4 @@ def _write_out(directory: str, rows: list[dict], results: list[dict], requests: 
         off = [responses.gust_response(problems[r.fc][13], SASGains()) for r in designs]
         written.append(plots.gust_bars(with_sas, off, os.path.join(directory,
                                                                      'sas_gust.png')))
-    for p in written:
-        sys.stderr.write(f'wrote {p}\n')
+    _wrote(written)
