@@ -64,7 +64,7 @@ from agas_sim.core.wind import WindProfile
 
 from .loop import run_drops
 from .scenario import SCHEMA as SCENARIO_SCHEMA
-from .scenario import Scenario, ScenarioError, scenario_from_dict
+from .scenario import Scenario, ScenarioError, load_yaml_file, scenario_from_dict
 
 SCHEMA = 'agas.montecarlo/1'
 MAX_RUNS = 1_000_000
@@ -264,18 +264,7 @@ class MonteCarloConfig:
 
 def load_config(path: str | Path) -> MonteCarloConfig:
     """Load and validate a Monte Carlo config file."""
-    path = Path(path)
-    try:
-        doc = yaml.safe_load(path.read_text(encoding='utf-8'))
-    except OSError as exc:
-        raise MonteCarloError(f'config {path}: cannot read ({exc.strerror})') from None
-    except yaml.YAMLError as exc:
-        raise MonteCarloError(f'config {path}: not valid YAML '
-                              f'({str(exc).splitlines()[0]})') from None
-    try:
-        return config_from_dict(doc)
-    except MonteCarloError as exc:
-        raise MonteCarloError(f'config {path}: {exc}') from None
+    return load_yaml_file(Path(path), 'config', MonteCarloError, config_from_dict)
 
 
 def default_config_path() -> Path:

@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import copy
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -132,20 +133,26 @@ class ScenarioError(ValueError):
     """Invalid scenario; the message names the field (dotted path) and what is allowed."""
 
 
-def load_scenario(path: str | Path, seed: int | None = None) -> Scenario:
-    """Load, validate and resolve a scenario file (``seed`` overrides the file's)."""
-    path = Path(path)
+def load_yaml_file(path: Path, what: str, error: type[Exception], parse: Callable):
+    """``parse`` the YAML document of ``path``; an unreadable file, invalid YAML or an
+    ``error`` raised by ``parse`` is one ``error`` whose message starts ``'<what> <path>: '``."""
     try:
         doc = yaml.safe_load(path.read_text(encoding='utf-8'))
     except OSError as exc:
-        raise ScenarioError(f'scenario {path}: cannot read ({exc.strerror})') from None
+        raise error(f'{what} {path}: cannot read ({exc.strerror})') from None
     except yaml.YAMLError as exc:
-        raise ScenarioError(f'scenario {path}: not valid YAML '
-                            f'({str(exc).splitlines()[0]})') from None
+        raise error(f'{what} {path}: not valid YAML ({str(exc).splitlines()[0]})') from None
     try:
-        return scenario_from_dict(doc, base_dir=path.parent, seed=seed)
-    except ScenarioError as exc:
-        raise ScenarioError(f'scenario {path}: {exc}') from None
+        return parse(doc)
+    except error as exc:
+        raise error(f'{what} {path}: {exc}') from None
+
+
+def load_scenario(path: str | Path, seed: int | None = None) -> Scenario:
+    """Load, validate and resolve a scenario file (``seed`` overrides the file's)."""
+    path = Path(path)
+    return load_yaml_file(path, 'scenario', ScenarioError,
+                          lambda doc: scenario_from_dict(doc, base_dir=path.parent, seed=seed))
 
 
 def scenario_from_dict(doc, base_dir: str | Path | None = None,

@@ -23,20 +23,11 @@ from agas_tools.bagfile import message_class  # noqa: E402
 from agas_tools.drop import (ANNOUNCE_SETTLE_S, DROP_TOPIC_TYPES, DROP_TOPICS,  # noqa: E402
                              fly_in_process)
 from agas_tools.runner import resolve_executable  # noqa: E402
+from flight_messages import of_the_flight  # noqa: E402
 
 pytestmark = pytest.mark.ros
 STOP_AT_S = 60.0                    # sim time of the SIGINT
 TYPES = DROP_TOPIC_TYPES
-
-
-def of_the_flight(topic: str, raw: bytes) -> bool:
-    """Leave out the pre-release /clock ticks (at 0) and pma_node's start-up report."""
-    if topic == '/clock':
-        c = deserialize_message(raw, message_class(TYPES[topic])).clock
-        return c.sec > 0 or c.nanosec > 0
-    if topic == '/pma/state':
-        return deserialize_message(raw, message_class(TYPES[topic])).command_count > 0
-    return True
 
 
 def messages(topic: str, raws: list[bytes]) -> list[str]:

@@ -10,32 +10,19 @@ from pathlib import Path
 import pytest
 
 pytest.importorskip('rclpy')
-from rclpy.serialization import deserialize_message  # noqa: E402
 from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness  # noqa: E402
 from rosbags.interfaces import QosReliability, QosTime  # noqa: E402
 from rosbags.rosbag2 import Reader, StoragePlugin, Writer  # noqa: E402
 
 from agas_tools.bagfile import message_class  # noqa: E402
 from agas_tools.drop import DROP_TOPIC_TYPES, DROP_TOPICS  # noqa: E402
+from flight_messages import of_the_flight  # noqa: E402
 
 pytestmark = pytest.mark.ros
 BAGS = Path(__file__).resolve().parents[2] / 'bags'
 #: Types of the drop's topics (the independent subscriber needs them).
 TYPES = DROP_TOPIC_TYPES
 LATCHED_TOPICS = {'/sim/touchdown', '/guidance/plan'}
-
-
-def of_the_flight(topic: str, raw: bytes) -> bool:
-    """False for what a drop publishes before the release, whose count depends on start-up
-    timing, not on the recorder: /clock ticks at 0 while the graph connects (one per 0.5 s
-    wall) and pma_node's report from its constructor (command_count 0), published before any
-    subscriber can be matched."""
-    if topic == '/clock':
-        c = deserialize_message(raw, message_class(TYPES[topic])).clock
-        return c.sec > 0 or c.nanosec > 0
-    if topic == '/pma/state':
-        return deserialize_message(raw, message_class(TYPES[topic])).command_count > 0
-    return True
 
 
 class Listener:
