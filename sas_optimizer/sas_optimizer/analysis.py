@@ -152,6 +152,22 @@ def _json_value(v):
     return v if math.isfinite(v) else None
 
 
+def json_ready(obj):
+    """``obj`` for strict JSON: floats finite or None (NaN, inf), integers kept, containers
+    and numpy arrays as lists and dicts (recursively), result objects as their ``to_dict()``."""
+    if hasattr(obj, 'to_dict'):
+        return json_ready(obj.to_dict())
+    if isinstance(obj, dict):
+        return {str(k): json_ready(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple, np.ndarray)):
+        return [json_ready(v) for v in obj]
+    if isinstance(obj, (int, np.integer)) and not isinstance(obj, (bool, np.bool_)):
+        return int(obj)
+    if isinstance(obj, np.bool_):
+        return bool(obj)
+    return _json_value(obj)
+
+
 def covariance(model: ClosedLoopModel) -> CovarianceResult:
     """Steady-state covariance and the Paper Pilot statistics of a closed loop.
 

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .aircraft import Aircraft, load_jacc
+from .analysis import json_ready
 from .optimize import (TABLE_VI_FLIGHT_CONDITIONS, SASResult, design_all, evaluate_sas,
                        jacc_problem)
 from .reconstruction import fragment_check
@@ -164,10 +165,12 @@ def _figures(ac: Aircraft, designs: dict, designs_kn0: dict, directory: str) -> 
 
 @dataclass(frozen=True)
 class Report:
-    """A Markdown report of the docs, the figures it wrote and whether every design
-    succeeded."""
+    """A report of the docs: its Markdown tables, the same results as JSON-ready data
+    (:func:`~sas_optimizer.analysis.json_ready`), the figures it wrote and whether every
+    design succeeded."""
 
     markdown: str
+    data: dict
     figures: list[str]
     success: bool
 
@@ -181,12 +184,15 @@ def jacc_report(workers: int = 2, figures_dir: str | None = None) -> Report:
     designs = dict(zip(fcs, design_all(ac, fcs, workers=workers), strict=True))
     kn0 = dict(zip(fcs, design_all(ac, fcs, workers=workers, fixed={'Kn': 0.0}),
                    strict=True))
+    ho = higher_order(ac, designs)
     parts = ['## Table V (reconstructed)\n', table_v(ac),
              '\n## Table VI, 9th order\n', table_vi(ac, designs),
              '\n## Table VI, 9th order, Kn = 0\n', table_vi(ac, kn0),
              '\n## Tables VII and IX (9th-order gains in the 13th- and 14th-order models)\n',
-             _table_vii_ix(ac, designs, higher_order(ac, designs))]
+             _table_vii_ix(ac, designs, ho)]
     ok = all(isinstance(r, SASResult) and r.success
              for r in list(designs.values()) + list(kn0.values()))
     paths = _figures(ac, designs, kn0, figures_dir) if figures_dir else []
-    return Report('\n'.join(parts), paths, ok)
+    data = {'table_vi': list(designs.values()), 'table_vi_kn0': list(kn0.values()),
+            'order_13': [ho[fc, 13] for fc in fcs], 'order_14': [ho[fc, 14] for fc in fcs]}
+    return Report('\n'.join(parts), json_ready(data), paths, ok)

@@ -31,6 +31,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from .aircraft import Aircraft, load_jacc
+from .analysis import json_ready
 from .models import GRAVITY, ClosedLoopModel, SASGains
 from .optimize import (TABLE_VI_FLIGHT_CONDITIONS, PaperPilotProblem, SASResult, design_sas,
                        evaluate_pilot, evaluate_sas, jacc_problem, with_lag)
@@ -518,4 +519,8 @@ def study_report(workers: int = 2, figures_dir: str | None = None) -> Report:
                           for v in variants] for r in ix_rows]))
     paths = (_figures(ac, designs, rating_rows, lag, pf_rows, ix_rows, gust_rows, figures_dir)
              if figures_dir else [])
-    return Report('\n'.join(out), paths, all(r.success for r in designs.values()))
+    data = {'designs': list(designs.values()), 'gust': gust_rows, 'nz_steps': steps,
+            'rating_terms': rating_rows, 'pilot_lag': lag, 'prefilter_design': pf_rows,
+            'table_ix_readings': ix_rows}
+    return Report('\n'.join(out), json_ready(data), paths,
+                  all(r.success for r in designs.values()))

@@ -113,6 +113,18 @@ def test_reconstruction_prints_table_v_on_the_table_xii_anchors(agas):
     assert 'fragment check' in proc.stdout
 
 
+def test_report_json_holds_the_docs_tables_vi_vii_ix(agas):
+    proc = agas('sas', 'report', '--json')
+    assert proc.returncode == 0, proc.stderr
+    data = json.loads(proc.stdout, parse_constant=lambda c: pytest.fail(f'{c} in JSON'))
+    vi, vii, ix = data['table_vi'], data['order_13'], data['order_14']
+    assert [r['fc'] for r in vi] == list(so.TABLE_VI_FLIGHT_CONDITIONS)
+    assert all(r['success'] for r in vi + vii + ix + data['table_vi_kn0'])
+    # thesis Table VII: the bending modes change the 9th-order ratings by <= 0.01
+    assert max(abs(b['rating'] - a['rating']) for a, b in zip(vi, vii, strict=True)) < 0.01
+    assert all(r['Kn'] == 0.0 for r in data['table_vi_kn0'])
+
+
 @pytest.mark.parametrize('action', ['report', 'studies'])
 def test_doc_reports_refuse_zero_workers_before_designing(agas, action):
     proc = agas('sas', action, '--workers', '0')

@@ -92,3 +92,15 @@ def test_pilot_rating_is_eq_1():
     assert so.pilot_rating(0.2, 0.3, w) == pytest.approx(7.5 * 0.2 + 1.1 * 0.3 + 1.0)
     with pytest.raises(ValueError, match='W1'):
         so.RatingWeights(0.0, 1.0)
+
+
+def test_json_ready_gives_strict_json_of_nested_results():
+    from sas_optimizer.analysis import CovarianceResult, json_ready
+    failed = CovarianceResult(False, 'closed loop unstable', max_real_eigenvalue=0.25)
+    data = json_ready({'fc': np.int64(3), 'ok': np.bool_(True), 'rows': [failed],
+                       'curve': np.array([1.0, np.nan, np.inf]), (5, 14): 2.5})
+    text = json.dumps(data, allow_nan=False)          # raises on any NaN or inf left
+    back = json.loads(text)
+    assert back['fc'] == 3 and back['ok'] is True and back['curve'] == [1.0, None, None]
+    assert back['rows'][0]['success'] is False and back['rows'][0]['error_variance'] is None
+    assert back['rows'][0]['max_real_eigenvalue'] == 0.25 and back['(5, 14)'] == 2.5

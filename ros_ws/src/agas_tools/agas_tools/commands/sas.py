@@ -101,6 +101,7 @@ def _docs_options(p: argparse.ArgumentParser) -> None:
     p.add_argument('--figures', metavar='DIR', help='write the PNG figures to DIR')
     p.add_argument('--workers', type=int, default=2, metavar='N',
                    help='processes for the designs (default 2)')
+    p.add_argument('--json', action='store_true', help='print the results as JSON')
 
 
 def _fc_id(text: str) -> int | str:
@@ -234,12 +235,12 @@ def run_calibrate(args: argparse.Namespace) -> int:
 
 def run_report(args: argparse.Namespace) -> int:
     from sas_optimizer import report
-    return _print_report(report.jacc_report(_workers(args), args.figures))
+    return _print_report(report.jacc_report(_workers(args), args.figures), args.json)
 
 
 def run_studies(args: argparse.Namespace) -> int:
     from sas_optimizer import studies
-    return _print_report(studies.study_report(_workers(args), args.figures))
+    return _print_report(studies.study_report(_workers(args), args.figures), args.json)
 
 
 def run_reconstruction(args: argparse.Namespace) -> int:
@@ -254,8 +255,11 @@ def _workers(args: argparse.Namespace) -> int:
     return args.workers
 
 
-def _print_report(rep) -> int:
-    sys.stdout.write(rep.markdown + '\n')
+def _print_report(rep, as_json: bool) -> int:
+    if as_json:
+        print_json(rep.data)
+    else:
+        sys.stdout.write(rep.markdown + '\n')
     _wrote(rep.figures)
     return EXIT_OK if rep.success else EXIT_FAILED
 
