@@ -8,6 +8,7 @@ import pytest
 
 pytest.importorskip('rclpy')
 from agas_interfaces.msg import ActuatorCommand, ActuatorState, Touchdown  # noqa: E402
+from nav_msgs.msg import Odometry  # noqa: E402
 from rclpy.node import Node  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
 
@@ -98,4 +99,77 @@ def test_dynamics_node_rejects_bad_input_and_keeps_running(ros_context, executor
     pub.publish(bad)
     spin_until(lambda: False, timeout_s=0.3)
     assert dyn.context.ok()                              # still alive, nothing applied
+    assert not dyn._plant.actuators.vented.any()
+
+
+def _lockstep_drop_with_commands(ros_context, executor, spin_until, pma_overrides):
+    """dynamics_node + pma_node lock-stepped at 1 Hz, a probe as guidance: vent riser A for
+    the first 8 epochs, then none. Returns the touchdown."""
+    dyn = DynamicsNode(context=ros_context, parameter_overrides=overrides(
+        wind_profile='calm', release_position_m=[0.0, 0.0, 400.0], turn_rate_deg_s=0.0,
+        initial_yaw_rad=0.0, lockstep=True, sync_rate_hz=1.0, truth_rate_hz=2.0,
+        autostart=False))
+    act = PmaNode(context=ros_context, parameter_overrides=overrides(**pma_overrides))
+    probe = Node('probe', context=ros_context)
+    touchdowns, answered = [], []
+    pub = probe.create_publisher(ActuatorCommand, '/pma/command', COMMAND)
+
+    def on_truth(msg):
+        if msg.header.stamp.nanosec == 0:                   # a sync epoch (whole second)
+            cmd = ActuatorCommand(vent=[msg.header.stamp.sec < 8, False, False, False])
+            cmd.header.stamp = msg.header.stamp
+            pub.publish(cmd)
+
+    def on_state(msg):
+        if msg.command_count and msg.command_stamp == msg.header.stamp:
+            answered.append(msg)
+
+    probe.create_subscription(Odometry, '/sim/truth', on_truth, SIM_STREAM)
+    probe.create_subscription(ActuatorState, '/pma/state', on_state, SIM_STREAM)
+    probe.create_subscription(Touchdown, '/sim/touchdown', touchdowns.append, LATCHED)
+    for n in (dyn, act, probe):
+        executor.add_node(n)
+    assert spin_until(lambda: pub.get_subscription_count() and dyn.count_subscribers(
+        '/sim/truth') and act.count_subscribers('/pma/command'), timeout_s=10.0)
+    dyn.start()
+    assert spin_until(lambda: touchdowns, timeout_s=120.0), 'no touchdown within 120 s'
+    return touchdowns[0], answered, dyn
+
+
+def _core_drop(params: pma.PmaParams) -> np.ndarray:
+    """The same drop in the core: the plant applies the commands itself."""
+    plant = make_plant([PlantConfig(get_canopy('C-9'), 136.078, resolve_wind_profile('calm'),
+                                    (0.0, 0.0, 400.0), 0.0, 0.0)], params, 50_000_000)
+    while not plant.landed.all():
+        if plant.steps % 20 == 0:                           # 1 s epochs of 0.05 s steps
+            plant.command(np.array([[plant.t < 8.0, False, False, False]]))
+        plant.step()
+    return plant.impact_pos[0, :2]
+
+
+def test_the_plant_flies_the_actuator_time_constants_of_pma_node(ros_context, executor,
+                                                                 spin_until):
+    slow = {'vent_time_constant_s': 4.0, 'pressurise_time_constant_s': 6.0}
+    td, answered, dyn = _lockstep_drop_with_commands(ros_context, executor, spin_until, slow)
+    assert answered and all(m.vent_time_constant_s == 4.0 and
+                            m.pressurise_time_constant_s == 6.0 for m in answered)
+    assert dyn._plant.pma_params.vent_time_constant_s == 4.0
+    impact = np.array([td.position.x, td.position.y])
+    same = _core_drop(pma.PmaParams(**slow))
+    default = _core_drop(pma.PmaParams())
+    assert np.linalg.norm(default - same) > 1.0          # the constants matter here ...
+    assert np.linalg.norm(impact - same) < 1e-6          # ... and the plant flew pma_node's
+
+
+def test_dynamics_node_rejects_an_actuator_state_without_time_constants(
+        ros_context, executor, spin_until):
+    dyn = DynamicsNode(context=ros_context, parameter_overrides=overrides(autostart=False))
+    probe = Node('probe', context=ros_context)
+    for n in (dyn, probe):
+        executor.add_node(n)
+    pub = probe.create_publisher(ActuatorState, '/pma/state', SIM_STREAM)
+    assert spin_until(lambda: pub.get_subscription_count() > 0, timeout_s=10.0)
+    pub.publish(ActuatorState(command_count=1, vented=[True, False, False, False],
+                              contraction=[0.5, 1.0, 1.0, 1.0]))      # constants left at 0
+    spin_until(lambda: False, timeout_s=0.3)
     assert not dyn._plant.actuators.vented.any()

@@ -162,8 +162,12 @@ class Plant:
             self.step()
         raise RuntimeError(f'not all drops landed within {max_steps} steps')
 
-    def set_actuators(self, actuators: pma.PmaState) -> None:
-        """Replace the actuator state (the dynamics node takes it from the PMA node)."""
+    def set_actuators(self, actuators: pma.PmaState,
+                      pma_params: pma.PmaParams | None = None) -> None:
+        """Replace the actuator state (the dynamics node takes it from the PMA node) and, if
+        given, the actuator model it evolves with (the PMA node's time constants)."""
+        if pma_params is not None:
+            self.pma_params = pma_params
         self.actuators = replace(actuators)
         self._untouched = False
 

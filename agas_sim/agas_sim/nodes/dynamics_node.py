@@ -35,7 +35,8 @@ from agas_sim.core.plant import PlantConfig, make_plant
 from agas_sim.core.schema_tools import param_spec
 from agas_sim.core.settings import DropZone, GpsSettings, PlantSettings, SimSettings
 
-from .message_arrays import actuator_state_from_msg, ns_to_stamp, odometry, stamp_to_ns
+from .message_arrays import (ACTUATOR_MODEL_FIELDS, actuator_params_from_msg,
+                             actuator_state_from_msg, ns_to_stamp, odometry, stamp_to_ns)
 
 PARAMS = (
     Param('canopy', 'string', **param_spec(PlantSettings, 'canopy')),
@@ -96,8 +97,9 @@ class DynamicsNode(Node):
         super().__init__('dynamics_node', **kwargs)
         p = declare_parameters(self, 'agas_sim', PARAMS, validate=_validate)
         self._p = p
-        self._pma_params = pma.PmaParams()
-        self._plant = make_plant([PlantConfig.from_parameters(p)], self._pma_params,
+        # Until the first actuator answer the risers are pressurised and the time constants
+        # unused; from then on the plant takes them from each ActuatorState (pma_node's).
+        self._plant = make_plant([PlantConfig.from_parameters(p)], pma.PmaParams(),
                                  round(p['step_s'] * 1e9))
         self._truth_every = _steps_per(1.0 / p['truth_rate_hz'], p['step_s'], 'truth')
         self._sync_every = _steps_per(1.0 / p['sync_rate_hz'], p['step_s'], 'sync')
@@ -169,7 +171,7 @@ class DynamicsNode(Node):
         elif cmd_ns > self._plant.now_ns:
             return
         self._last_command_ns = cmd_ns
-        self._plant.set_actuators(actuator_state_from_msg(msg))
+        self._plant.set_actuators(actuator_state_from_msg(msg), actuator_params_from_msg(msg))
         self._advance()
 
     # -- integration -----------------------------------------------------------------------
@@ -261,6 +263,12 @@ def _check_actuator_msg(msg: ActuatorState) -> str | None:
         return 'field contraction has a non-finite value; allowed: [0, 1]'
     if np.any((c < 0.0) | (c > 1.0)):
         return f'field contraction = {c.tolist()} outside the allowed range [0, 1]'
+    for name in ACTUATOR_MODEL_FIELDS:
+        spec = param_spec(pma.PmaParams, name)
+        value = float(getattr(msg, name))
+        if not spec['min'] <= value <= spec['max']:     # also NaN
+            return (f"field {name} = {value!r} outside the allowed range "
+                    f"[{spec['min']:g}, {spec['max']:g}] s")
     return None
 
 

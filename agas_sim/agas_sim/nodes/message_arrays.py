@@ -71,6 +71,8 @@ def actuator_state_msg(state: pma.PmaState, params: pma.PmaParams, ns: int, comm
     msg.inputs_remaining = int(pma.inputs_remaining(state, params)[0])
     msg.status = int(status)
     msg.message = message
+    msg.vent_time_constant_s = float(params.vent_time_constant_s)
+    msg.pressurise_time_constant_s = float(params.pressurise_time_constant_s)
     return msg
 
 
@@ -80,3 +82,15 @@ def actuator_state_from_msg(msg: ActuatorState) -> pma.PmaState:
     return pma.from_message(np.array(msg.vented, bool), np.array(msg.contraction, float),
                             ns_to_s(stamp_to_ns(msg.header.stamp)), msg.inputs_used,
                             ns_to_s(deadline_ns) if deadline_ns else math.inf)
+
+
+#: The fields of pma.PmaParams an ActuatorState carries: what extrapolating the contraction
+#: needs (the gas budget is the PMA node's business alone).
+ACTUATOR_MODEL_FIELDS = ('vent_time_constant_s', 'pressurise_time_constant_s')
+
+
+def actuator_params_from_msg(msg: ActuatorState) -> pma.PmaParams:
+    """The actuator model of the node that published ``msg`` (its time constants); raises
+    ValueError naming the field and its allowed range if a constant is out of range (e.g. 0
+    from a publisher that does not fill it)."""
+    return pma.PmaParams(**{name: float(getattr(msg, name)) for name in ACTUATOR_MODEL_FIELDS})

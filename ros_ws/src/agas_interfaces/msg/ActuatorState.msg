@@ -15,3 +15,7 @@ uint32 inputs_used                     # vent inputs accepted so far
 int32 inputs_remaining                 # vent inputs the gas left can still undo; -1 = budget not enforced
 uint8 status                           # outcome of the last command, STATUS_*
 string message                         # human-readable reason when status != STATUS_OK
+# The actuator model, so that a subscriber (the dynamics node) extrapolates the contraction
+# with the constants the publisher uses: pma_node's parameters are their one source.
+float64 vent_time_constant_s           # riser contraction time constant when venting, s
+float64 pressurise_time_constant_s     # riser contraction time constant when re-pressurising, s
