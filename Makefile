@@ -17,7 +17,7 @@ DEMO_OUT    ?= out/demo
 # Python sources are symlink-installed and need no rebuild (a new package, i.e. a new
 # __init__.py, does).
 BUILD_INPUTS := $(shell find agas_sim agas_guidance sas_optimizer ros_ws/src/agas_interfaces \
-	ros_ws/src/agas_common ros_ws/src/agas_tools \
+	ros_ws/src/agas_common ros_ws/src/agas_tools ros_ws/src/agas_bringup \
 	\( -name package.xml -o -name setup.py -o -name setup.cfg -o -name CMakeLists.txt \
 	   -o -name '*.msg' -o -name '*.srv' -o -path '*/resource/*' -o -path '*/config/*' \
 	   -o -name __init__.py \

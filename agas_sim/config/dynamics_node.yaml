@@ -18,5 +18,7 @@ dynamics_node:
     resend_period_s: 0.5
     real_time_factor: 0.0         # as fast as possible; 1.0 = real time
     autostart: true
+    start_when_subscribed: false  # launch files: start once the graph is connected
+    exit_at_touchdown: false      # launch files: end the node (and the launch) at touchdown
     world_frame: map
     body_frame: base_link

@@ -23,6 +23,7 @@ from agas_interfaces.msg import ActuatorState, Touchdown
 from geometry_msgs.msg import Vector3Stamped
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
+from rclpy.duration import Duration
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
 from std_srvs.srv import Trigger
@@ -67,9 +68,24 @@ PARAMS = (
     Param('real_time_factor', 'double', 'sim seconds per wall second; 0 = as fast as possible',
           0.0, 1000.0, read_only=False),
     Param('autostart', 'bool', 'start at once; otherwise wait for the ~/start service'),
+    Param('start_when_subscribed', 'bool', 'start (without the ~/start service) once the drop '
+          'graph is connected: /sim/truth has its two sensor subscribers and /pma/state and '
+          '/pma/command have publishers (a launch file; agas drop uses the service)'),
+    Param('exit_at_touchdown', 'bool', 'end the node (exit code 0) once the touchdown is '
+          'published and acknowledged (a launch file marks the node on_exit: shutdown)'),
     Param('world_frame', 'string', 'ENU world frame id (REP-105 map)'),
     Param('body_frame', 'string', 'body frame id (REP-105 base_link)'),
 )
+
+
+#: What ``start_when_subscribed`` waits for: the truth's subscribers (gps_node, compass_node)
+#: and the publishers of the actuator loop (pma_node's state, guidance_node's commands: the
+#: guidance node creates its publishers after planning). A message lost to a discovery still
+#: under way is recovered by the lock-step re-sends.
+START_TRUTH_SUBSCRIBERS = 2
+START_PUBLISHERS = ('/pma/state', '/pma/command')
+#: Wall time ``exit_at_touchdown`` waits for the touchdown to be acknowledged, s.
+EXIT_ACK_TIMEOUT_S = 2.0
 
 
 def _steps_per(period_s: float, step_s: float, what: str) -> int:
@@ -128,8 +144,12 @@ class DynamicsNode(Node):
         self._kick = self.create_guard_condition(self._advance)
         self._tick_timer = self.create_timer(0.01, self._advance, clock=steady)
         self._idle_timer = self.create_timer(0.5, self._publish_clock, clock=steady)
+        #: Set after the touchdown with ``exit_at_touchdown``: agas_common.node_main ends.
+        self.exit_requested = False
         if p['autostart']:
             self.start()
+        elif p['start_when_subscribed']:
+            self._wait_timer = self.create_timer(0.1, self._start_when_connected, clock=steady)
 
     # -- control ---------------------------------------------------------------------------
     def _on_start(self, _request, response):
@@ -137,6 +157,14 @@ class DynamicsNode(Node):
         response.message = 'started' if response.success else 'already started'
         self.start()
         return response
+
+    def _start_when_connected(self) -> None:
+        connected = (self.count_subscribers('/sim/truth') >= START_TRUTH_SUBSCRIBERS
+                     and all(self.count_publishers(t) for t in START_PUBLISHERS))
+        if connected and not self._started:
+            self._wait_timer.cancel()
+            self.get_logger().info('drop graph connected: starting')
+            self.start()
 
     def start(self) -> None:
         """Release the canopy: publish the first epoch and start integrating."""
@@ -237,6 +265,10 @@ class DynamicsNode(Node):
         self.get_logger().info(
             f'touchdown at ({msg.position.x:.1f}, {msg.position.y:.1f}) m after '
             f'{msg.flight_time_s:.1f} s')
+        if self._p['exit_at_touchdown']:
+            # the latched touchdown dies with the process: let the subscribers have it first
+            self._touchdown_pub.wait_for_all_acked(Duration(seconds=EXIT_ACK_TIMEOUT_S))
+            self.exit_requested = True
 
     # -- publishing ------------------------------------------------------------------------
     def _publish_clock(self) -> None:

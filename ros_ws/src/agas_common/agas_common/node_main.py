@@ -53,7 +53,9 @@ def spin_node(factory: Callable[[], Node], args: list[str] | None = None) -> int
             sys.stderr.write(f'error: {exc}\n')
             return EXIT_CONFIG_ERROR
         executor.add_node(node)
-        while not stop.is_set() and rclpy.ok():
+        # A node ends itself (exit 0) by setting ``exit_requested`` (dynamics_node at
+        # touchdown with ``exit_at_touchdown``: a launch file's ``on_exit: shutdown``).
+        while not stop.is_set() and rclpy.ok() and not getattr(node, 'exit_requested', False):
             executor.spin_once(timeout_sec=STOP_POLL_S)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass

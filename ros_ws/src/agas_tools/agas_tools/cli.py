@@ -1,6 +1,7 @@
 """``agas``: the AGAS command-line tool.
 
-Subcommands: ``run`` (start a node, like ``ros2 run``), ``drop`` (one drop through the node
+Subcommands: ``run`` (start a node, like ``ros2 run``), ``launch`` (run a YAML launch file,
+like ``ros2 launch``), ``drop`` (one drop through the node
 graph), ``montecarlo`` (the batch engine), ``bag`` (rosbag2 info / replay), ``sas`` (Paper
 Pilot SAS design), ``schema`` (the JSON Schema of an input file); one module each in
 :mod:`agas_tools.commands`. Every subcommand that
@@ -19,7 +20,7 @@ EXIT_FAILED = 1
 EXIT_USAGE = 2
 
 #: Subcommand modules of agas_tools.commands, in help order.
-COMMANDS = ('run', 'drop', 'bag', 'sas', 'montecarlo', 'schema')
+COMMANDS = ('run', 'launch', 'drop', 'bag', 'sas', 'montecarlo', 'schema')
 
 
 class CliError(Exception):

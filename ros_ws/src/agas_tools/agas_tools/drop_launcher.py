@@ -1,9 +1,11 @@
 """The drop launcher behind ``agas drop``: one guided drop through the node graph (separate
 processes), all five nodes in one process (tests), or the batch engine.
 
-The launcher resolves the scenario (seed draws, CARP from the forecast plan), starts
-dynamics_node, pma_node, gps_node, compass_node and guidance_node as OS processes with the
-scenario's parameters, waits until the graph is connected, starts the lock-stepped plant, and
+The launcher resolves the scenario (seed draws, CARP from the forecast plan), writes the
+drop's parameters (one file, a section per node: :func:`write_drop_params`), runs the graph's
+launch file ``agas_bringup/launch/drop.launch.yaml`` with it (the one description of the
+graph: ``ros2 launch`` and ``agas launch`` run the same file), waits until the graph is
+connected, starts the lock-stepped plant, and
 waits for the touchdown. A monitor node in this process records what the plot and the
 summary need. Every process is stopped with SIGINT (SIGKILL after a grace period) whatever
 happens. ``--engine core`` flies the same drop in the batch engine instead (no ROS).
@@ -23,8 +25,10 @@ from agas_guidance.drop_parameters import DYNAMICS, PMA, drop_parameters
 from agas_guidance.batch_engine import check_rates, plan_scenarios, run_drops
 from agas_guidance.scenario import Scenario
 from agas_sim.core.plant import period_ns
+from agas_sim.core.wind import WindProfile, resolve_wind_profile
 
 from .graph import NodeGraph
+from .launch_file import load_launch
 
 #: Wall time to wait, after touchdown, for the actuator answer of the last epoch, s.
 ANSWER_WAIT_S = 5.0
@@ -131,21 +135,36 @@ def truth_rate_hz(scenario: Scenario) -> float:
 
 #: File of each wind profile a node is given, in the run directory.
 WIND_FILES = {'wind_profile': 'wind_actual.yaml', 'forecast_wind': 'wind_forecast.yaml'}
+#: The graph's launch file (package, file) and the name of the drop's parameters file.
+DROP_LAUNCH = ('agas_bringup', 'drop.launch.yaml')
+DROP_PARAMS_FILE = 'drop.params.yaml'
+
+
+def _wind_parameter(profile: WindProfile, path: Path) -> str:
+    """A node's wind parameter: the shipped profile's name if ``profile`` is one (so that a
+    parameters file works on any machine), else ``profile`` written to ``path``."""
+    try:
+        shipped = resolve_wind_profile(profile.name) if profile.name else None
+    except ValueError:
+        shipped = None
+    if shipped is not None and all(np.array_equal(getattr(shipped, a), getattr(profile, a))
+                                   for a in ('altitude_m', 'east_mps', 'north_mps')):
+        return profile.name
+    path.write_text(profile.to_yaml(), encoding='utf-8')
+    return str(path)
 
 
 def node_parameters(scenario: Scenario, carp_enu_m: np.ndarray,
                     run_dir: Path) -> dict[tuple[str, str], dict]:
     """Parameters of every node of the drop, by (package, executable): the drop's
     (:func:`agas_guidance.drop_parameters.drop_parameters`, the mapping the batch engine uses)
-    with its wind profiles written to files in ``run_dir``, and the graph's own (truth and
-    report rates, lock-step, start on the service)."""
+    with its wind profiles given by shipped name or written to files in ``run_dir``, and the
+    graph's own (truth and report rates, lock-step, start on the service)."""
     params = drop_parameters(scenario, carp_enu_m)
     for p in params.values():
         for key, name in WIND_FILES.items():
             if key in p:
-                path = run_dir / name
-                path.write_text(p[key].to_yaml(), encoding='utf-8')
-                p[key] = str(path)
+                p[key] = _wind_parameter(p[key], run_dir / name)
     outage = scenario.gps_outage
     silent = outage is not None and outage.mode == 'silent'
     params[DYNAMICS].update({
@@ -157,9 +176,40 @@ def node_parameters(scenario: Scenario, carp_enu_m: np.ndarray,
     return params
 
 
+def write_drop_params(params: dict[tuple[str, str], dict], path: Path) -> Path:
+    """One ROS 2 parameters file holding every node's section (``<node>: ros__parameters``),
+    the ``drop_params`` argument of drop.launch.yaml."""
+    import yaml
+    doc = {exe: {'ros__parameters': p} for (_, exe), p in params.items()}
+    Path(path).write_text('# The parameters of one AGAS drop, a section per node (written by '
+                          'agas drop; the drop_params\n# argument of agas_bringup/launch/'
+                          'drop.launch.yaml).\n' + yaml.safe_dump(doc, sort_keys=False),
+                          encoding='utf-8')
+    return Path(path)
+
+
+def drop_launch_file() -> Path:
+    """The installed drop.launch.yaml."""
+    from ament_index_python.packages import get_package_share_directory
+    pkg, name = DROP_LAUNCH
+    return Path(get_package_share_directory(pkg)) / 'launch' / name
+
+
+def launch_drop_graph(graph: NodeGraph, params: dict[tuple[str, str], dict]) -> list[str]:
+    """Start the drop's nodes from drop.launch.yaml with ``params`` (released by the
+    ``/dynamics_node/start`` service, not at touchdown's end: the monitor does both); returns
+    the node names."""
+    path = write_drop_params(params, graph.run_dir / DROP_PARAMS_FILE)
+    launch = load_launch(drop_launch_file(), {'drop_params': str(path),
+                                              'start_when_subscribed': 'false',
+                                              'exit_at_touchdown': 'false'})
+    return [graph.launch(action, capture=True).name for action in launch.nodes]
+
+
 def fly_graph(scenario: Scenario, run_dir: Path | None = None, timeout_s: float = 600.0,
               extra_nodes: dict[tuple[str, str], dict] | None = None,
-              traces: bool = True, wait_for: tuple[str, ...] = ()) -> DropRecord:
+              traces: bool = True, wait_for: tuple[str, ...] = (),
+              rate: float = 0.0) -> DropRecord:
     """The drop through the node graph, each node its own process (module docstring).
 
     ``extra_nodes`` (e.g. the bag recorder) are started first, must be up before the plant
@@ -169,7 +219,8 @@ def fly_graph(scenario: Scenario, run_dir: Path | None = None, timeout_s: float 
     ``/<name>/topics`` (one topic name per line), that they subscribe to every topic of
     :data:`DROP_TOPICS` before the plant starts, so they miss no epoch. The run directory
     (node params, wind files, logs) is removed on success unless ``run_dir`` was given; on
-    failure it is kept and named in the error.
+    failure it is kept and named in the error. ``rate`` paces sim time at that many times
+    real time (0: as fast as it goes).
     """
     carp = plan_scenarios([scenario]).carp_enu_m[0]
     try:
@@ -180,13 +231,13 @@ def fly_graph(scenario: Scenario, run_dir: Path | None = None, timeout_s: float 
     run_dir = Path(run_dir) if keep else Path(tempfile.mkdtemp(prefix='agas-drop-'))
     extras, graph = NodeGraph(run_dir), NodeGraph(run_dir)
     params = node_parameters(scenario, carp, run_dir)
+    params[DYNAMICS]['real_time_factor'] = float(rate)
     ok = False
     try:
         for (pkg, exe), p in (extra_nodes or {}).items():
             extras.start(pkg, exe, p)
-        for (pkg, exe), p in params.items():
-            graph.start(pkg, exe, p)
-        record = _monitor(scenario, (extras, graph), [exe for _, exe in params] +
+        names = launch_drop_graph(graph, params)
+        record = _monitor(scenario, (extras, graph), names +
                           [exe for _, exe in (extra_nodes or {})], timeout_s, traces, wait_for)
         record.release_enu_m = np.asarray(params[('agas_sim', 'dynamics_node')]
                                           ['release_position_m'])

@@ -28,6 +28,12 @@ def add_parser(sub) -> None:
                    help='storage of --bag (default mcap)')
     p.add_argument('--bag-overwrite', action='store_true',
                    help='replace an existing bag at --bag PATH')
+    p.add_argument('--rate', type=float, default=0.0, metavar='R',
+                   help='pace sim time at R times real time so that a person can watch '
+                        '(default 0: as fast as it goes)')
+    p.add_argument('--write-params', metavar='FILE',
+                   help="write the drop's node parameters (the drop_params argument of "
+                        'agas_bringup drop.launch.yaml; wind files next to it) and exit')
     p.add_argument('--wait-for', action='append', default=[], metavar='NODE',
                    help='hold the release until node NODE (a recorder or logger of your own) '
                         'announces on the latched std_msgs/String topic /NODE/topics (one '
@@ -56,6 +62,22 @@ def bag_recorder(path: str, storage: str, overwrite: bool) -> dict[tuple[str, st
                                               'storage': storage, 'overwrite': False}}
 
 
+def write_params(scenario, file: str) -> int:
+    """``--write-params``: the parameters ``agas drop`` would give the launch file."""
+    from pathlib import Path
+
+    from agas_guidance.batch_engine import plan_scenarios
+
+    from ..drop_launcher import node_parameters, write_drop_params
+    path = Path(file)
+    if not path.parent.is_dir():
+        raise CliError(f'--write-params {file}: no such directory {path.parent}')
+    carp = plan_scenarios([scenario]).carp_enu_m[0]
+    write_drop_params(node_parameters(scenario, carp, path.parent), path)
+    sys.stdout.write(f'{path}\n')
+    return EXIT_OK
+
+
 def run(args: argparse.Namespace) -> int:
     from agas_guidance.scenario import ScenarioError, load_scenario
 
@@ -64,6 +86,10 @@ def run(args: argparse.Namespace) -> int:
         scenario = load_scenario(args.scenario or default_scenario(), seed=args.seed)
     except ScenarioError as exc:
         raise CliError(str(exc)) from None
+    if not 0.0 <= args.rate <= 1000.0:
+        raise CliError(f'--rate = {args.rate:g}: must be in [0, 1000] (0: as fast as it goes)')
+    if args.write_params:
+        return write_params(scenario, args.write_params)
     extra, wait_for = {}, tuple(args.wait_for)
     if args.engine == 'core' and (args.bag or wait_for):
         raise CliError('--bag and --wait-for need the node graph (--engine graph)')
@@ -75,7 +101,8 @@ def run(args: argparse.Namespace) -> int:
             record = fly_core(scenario)
         else:
             record = fly_graph(scenario, run_dir=args.out, timeout_s=args.timeout,
-                               traces=bool(args.plot), extra_nodes=extra, wait_for=wait_for)
+                               traces=bool(args.plot), extra_nodes=extra, wait_for=wait_for,
+                               rate=args.rate)
     except DropFailed as exc:
         sys.stderr.write(f'agas drop: error: {exc}\n')
         return exc.exit_code
