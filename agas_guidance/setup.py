@@ -23,6 +23,7 @@ setup(
     entry_points={
         'console_scripts': [
             'guidance_node = agas_guidance.nodes.guidance_node:main',
+            'viz_node = agas_guidance.nodes.viz_node:main',
         ],
     },
 )

@@ -25,6 +25,7 @@ setup(
             'agas = agas_tools.cli:main',
             'bag_recorder = agas_tools.bag_recorder:main',
             'bag_player = agas_tools.bag_player:main',
+            'foxglove_bridge = agas_tools.foxglove_bridge:main',
         ],
     },
 )

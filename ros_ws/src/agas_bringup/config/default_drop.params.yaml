@@ -66,3 +66,8 @@ guidance_node:
     deadband_m: 9.144
     axis_threshold: 0.3
     command_timeout_s: 5.0
+viz_node:
+  ros__parameters:
+    target_enu_m:
+    - 0.0
+    - 0.0

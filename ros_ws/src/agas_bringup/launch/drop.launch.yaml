@@ -1,4 +1,5 @@
-# The AGAS drop graph: the five nodes of one guided drop, in ROS 2's YAML launch format.
+# The AGAS drop graph: the five nodes of one guided drop and the scene publisher viz_node
+# (RViz, Foxglove), in ROS 2's YAML launch format.
 #   ros2 launch agas_bringup drop.launch.yaml            (a real ROS 2 Jazzy install)
 #   agas launch agas_bringup drop.launch.yaml            (here; same file, same meaning)
 # Each node reads its package's defaults (config/<node>.yaml), then the drop's parameters
@@ -70,5 +71,14 @@ launch:
     output: log
     param:
     - from: $(find-pkg-share agas_guidance)/config/guidance_node.yaml
+    - from: $(var drop_params)
+    - {name: use_sim_time, value: $(var use_sim_time)}
+- node:
+    pkg: agas_guidance
+    exec: viz_node
+    name: viz_node
+    output: log
+    param:
+    - from: $(find-pkg-share agas_guidance)/config/viz_node.yaml
     - from: $(var drop_params)
     - {name: use_sim_time, value: $(var use_sim_time)}

@@ -50,7 +50,7 @@ DROP_TOPIC_TYPES = {
     '/gps/vel': 'geometry_msgs/msg/TwistWithCovarianceStamped',
     '/compass/heading': 'sensor_msgs/msg/Imu',
     '/guidance/status': 'agas_interfaces/msg/GuidanceStatus',
-    '/guidance/plan': 'nav_msgs/msg/Path'}
+    '/guidance/plan': 'nav_msgs/msg/Path', '/viz/scene': 'visualization_msgs/msg/MarkerArray'}
 DROP_TOPICS = tuple(DROP_TOPIC_TYPES)
 #: Rates of the truth stream and of the actuators' periodic report in a drop, Hz. Every message
 #: costs each subscriber process CPU time; these keep the graph well above 50x real time on
@@ -133,6 +133,8 @@ def truth_rate_hz(scenario: Scenario) -> float:
     return scenario.gps_rate_hz * max(1, round(TRUTH_RATE_HZ / scenario.gps_rate_hz))
 
 
+#: The scene publisher (RViz, Foxglove) the launch file adds to the drop's five nodes.
+VIZ = ('agas_guidance', 'viz_node')
 #: File of each wind profile a node is given, in the run directory.
 WIND_FILES = {'wind_profile': 'wind_actual.yaml', 'forecast_wind': 'wind_forecast.yaml'}
 #: The graph's launch file (package, file) and the name of the drop's parameters file.
@@ -173,6 +175,7 @@ def node_parameters(scenario: Scenario, carp_enu_m: np.ndarray,
         # a silent GPS answers no epoch of its outage: do not wait long for those
         'sync_timeout_s': 0.3 if silent else 5.0, 'autostart': False, 'real_time_factor': 0.0})
     params[PMA]['publish_rate_hz'] = REPORT_RATE_HZ
+    params[VIZ] = {'target_enu_m': [float(v) for v in scenario.target_en]}
     return params
 
 
@@ -209,7 +212,7 @@ def launch_drop_graph(graph: NodeGraph, params: dict[tuple[str, str], dict]) -> 
 def fly_graph(scenario: Scenario, run_dir: Path | None = None, timeout_s: float = 600.0,
               extra_nodes: dict[tuple[str, str], dict] | None = None,
               traces: bool = True, wait_for: tuple[str, ...] = (),
-              rate: float = 0.0) -> DropRecord:
+              rate: float = 0.0, connect_timeout_s: float = CONNECT_TIMEOUT_S) -> DropRecord:
     """The drop through the node graph, each node its own process (module docstring).
 
     ``extra_nodes`` (e.g. the bag recorder) are started first, must be up before the plant
@@ -238,7 +241,8 @@ def fly_graph(scenario: Scenario, run_dir: Path | None = None, timeout_s: float 
             extras.start(pkg, exe, p)
         names = launch_drop_graph(graph, params)
         record = _monitor(scenario, (extras, graph), names +
-                          [exe for _, exe in (extra_nodes or {})], timeout_s, traces, wait_for)
+                          [exe for _, exe in (extra_nodes or {})], timeout_s, traces, wait_for,
+                          connect_timeout_s)
         record.release_enu_m = np.asarray(params[('agas_sim', 'dynamics_node')]
                                           ['release_position_m'])
         record.carp_enu_m = carp
@@ -257,7 +261,8 @@ def fly_graph(scenario: Scenario, run_dir: Path | None = None, timeout_s: float 
 
 
 def _monitor(scenario: Scenario, graphs: tuple[NodeGraph, ...], names: list[str],
-             timeout_s: float, traces: bool, wait_for: tuple[str, ...]) -> DropRecord:
+             timeout_s: float, traces: bool, wait_for: tuple[str, ...],
+             connect_timeout_s: float = CONNECT_TIMEOUT_S) -> DropRecord:
     """Wait for the graph (and the ``wait_for`` nodes), start the plant, record until
     touchdown."""
     import rclpy
@@ -339,7 +344,7 @@ def _monitor(scenario: Scenario, graphs: tuple[NodeGraph, ...], names: list[str]
                 and time.monotonic() - last_announcement[0] >= ANNOUNCE_SETTLE_S)
 
     try:
-        spin_until(connected, CONNECT_TIMEOUT_S, 'the node graph to connect' + (
+        spin_until(connected, connect_timeout_s, 'the node graph to connect' + (
             f" and {', '.join(wait_for)} to announce every drop topic" if wait_for else ''))
         future = start.call_async(Trigger.Request())
         spin_until(future.done, 10.0, 'the plant to start')
@@ -428,6 +433,7 @@ def fly_in_process(scenario: Scenario, context, timeout_s: float = 120.0,
 
     from agas_common.qos import LATCHED, SIM_STREAM
     from agas_guidance.nodes.guidance_node import GuidanceNode
+    from agas_guidance.nodes.viz_node import VizNode
     from agas_sim.nodes.message_arrays import stamp_to_ns
     from agas_sim.nodes.compass_node import CompassNode
     from agas_sim.nodes.dynamics_node import DynamicsNode
@@ -435,6 +441,7 @@ def fly_in_process(scenario: Scenario, context, timeout_s: float = 120.0,
     from agas_sim.nodes.pma_node import PmaNode
 
     classes = {'dynamics_node': DynamicsNode, 'pma_node': PmaNode, 'gps_node': GpsNode,
+               'viz_node': VizNode,
                'compass_node': CompassNode, 'guidance_node': GuidanceNode}
     tmp = None if run_dir is not None else tempfile.TemporaryDirectory(prefix='agas-drop-')
     folder = Path(run_dir or tmp.name)

@@ -1,5 +1,5 @@
-"""``agas bag``: rosbag2 bags (``info``, ``replay``, ``recover``, ``guidance``); see
-docs/bags.md."""
+"""``agas bag``: rosbag2 bags (``info``, ``replay``, ``recover``, ``guidance``, ``scene``);
+see docs/bags.md and docs/visualisation.md."""
 from __future__ import annotations
 
 import argparse
@@ -69,6 +69,14 @@ def add_parser(sub) -> None:
     guide.add_argument('--seed', type=int, help='override the scenario seed')
     guide.add_argument('--json', action='store_true', help='print one JSON object')
     guide.set_defaults(func=run_guidance)
+
+    scene = verbs.add_parser('scene', help="render a recorded drop's /viz/scene to a PNG",
+                             description='Top and side views of the markers viz_node '
+                                         'published during a recorded drop (what RViz and '
+                                         "Foxglove's 3D panel show live).")
+    scene.add_argument('path', metavar='PATH')
+    scene.add_argument('--plot', metavar='PNG', required=True, help='the figure to write')
+    scene.set_defaults(func=run_scene)
 
 
 def _read_info(path: str):
@@ -181,3 +189,13 @@ def run_guidance(args: argparse.Namespace) -> int:
                          f"{verdict} the {summary['commands_recorded']} recorded; replayed "
                          f"truth: miss {summary['miss_m']:.3f} m\n")
     return EXIT_OK if result.identical else EXIT_FAILED
+
+
+def run_scene(args: argparse.Namespace) -> int:
+    from ..bagfile import BagError
+    from ..plots import plot_scene
+    try:
+        sys.stdout.write(f'{plot_scene(args.path, args.plot)}\n')
+    except BagError as exc:
+        raise CliError(str(exc)) from None
+    return EXIT_OK

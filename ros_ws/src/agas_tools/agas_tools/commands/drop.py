@@ -31,6 +31,13 @@ def add_parser(sub) -> None:
     p.add_argument('--rate', type=float, default=0.0, metavar='R',
                    help='pace sim time at R times real time so that a person can watch '
                         '(default 0: as fast as it goes)')
+    p.add_argument('--foxglove', nargs='?', type=int, const=FOXGLOVE_PORT, metavar='PORT',
+                   help='serve the drop live to Foxglove (WebSocket, foxglove.websocket.v1) on '
+                        f'ws://127.0.0.1:PORT (default {FOXGLOVE_PORT}); the release waits for '
+                        'a client to subscribe (--foxglove-timeout)')
+    p.add_argument('--foxglove-timeout', type=float, default=120.0, metavar='S',
+                   help='with --foxglove: release anyway after S s without a client '
+                        '(default 120)')
     p.add_argument('--write-params', metavar='FILE',
                    help="write the drop's node parameters (the drop_params argument of "
                         'agas_bringup drop.launch.yaml; wind files next to it) and exit')
@@ -40,6 +47,10 @@ def add_parser(sub) -> None:
                         'topic per line) that it subscribes to every topic of the drop; '
                         'repeatable')
     p.set_defaults(func=run)
+
+
+#: Default port of --foxglove (Foxglove's own default for a WebSocket connection).
+FOXGLOVE_PORT = 8765
 
 
 def default_scenario() -> str:
@@ -81,7 +92,7 @@ def write_params(scenario, file: str) -> int:
 def run(args: argparse.Namespace) -> int:
     from agas_guidance.scenario import ScenarioError, load_scenario
 
-    from ..drop_launcher import DropFailed, fly_core, fly_graph
+    from ..drop_launcher import CONNECT_TIMEOUT_S, DropFailed, fly_core, fly_graph
     try:
         scenario = load_scenario(args.scenario or default_scenario(), seed=args.seed)
     except ScenarioError as exc:
@@ -93,16 +104,33 @@ def run(args: argparse.Namespace) -> int:
     extra, wait_for = {}, tuple(args.wait_for)
     if args.engine == 'core' and (args.bag or wait_for):
         raise CliError('--bag and --wait-for need the node graph (--engine graph)')
+    if args.engine == 'core' and args.foxglove is not None:
+        raise CliError('--foxglove needs the node graph (--engine graph)')
     if args.bag:
         extra = bag_recorder(args.bag, args.bag_storage, args.bag_overwrite)
         wait_for += ('bag_recorder',)
+    connect_timeout = CONNECT_TIMEOUT_S
+    if args.foxglove is not None:
+        if not 0 <= args.foxglove <= 65535:
+            raise CliError(f'--foxglove {args.foxglove}: the port must be in [0, 65535]')
+        if not 0.0 <= args.foxglove_timeout <= 3600.0:
+            raise CliError(f'--foxglove-timeout = {args.foxglove_timeout:g}: must be in '
+                           '[0, 3600] s')
+        extra[('agas_tools', 'foxglove_bridge')] = {
+            'host': '127.0.0.1', 'port': args.foxglove,
+            'client_timeout_s': args.foxglove_timeout}
+        wait_for += ('foxglove_bridge',)
+        connect_timeout += args.foxglove_timeout
+        sys.stderr.write(f'agas drop: Foxglove: open a connection to ws://127.0.0.1:'
+                         f'{args.foxglove} (layout: docs/foxglove_layout.json); the release '
+                         f'waits up to {args.foxglove_timeout:g} s for it\n')
     try:
         if args.engine == 'core':
             record = fly_core(scenario)
         else:
             record = fly_graph(scenario, run_dir=args.out, timeout_s=args.timeout,
                                traces=bool(args.plot), extra_nodes=extra, wait_for=wait_for,
-                               rate=args.rate)
+                               rate=args.rate, connect_timeout_s=connect_timeout)
     except DropFailed as exc:
         sys.stderr.write(f'agas drop: error: {exc}\n')
         return exc.exit_code
