@@ -42,6 +42,9 @@ COLORS = {'canopy': (0.95, 0.55, 0.1, 0.9), 'load': (0.4, 0.3, 0.2, 1.0),
           'cone': (1.0, 0.85, 0.0, 1.0), 'estimate': (0.9, 0.1, 0.9, 0.9),
           'wind': (0.3, 0.9, 0.9, 1.0), 'target': (0.1, 0.8, 0.2, 1.0),
           'carp': (1.0, 0.2, 0.2, 1.0)}
+#: Markers that do not move during a drop: a viewer keeps a marker until it is replaced, so
+#: viz_node sends these only now and then (``static_period_s``), not with every scene.
+STATIC = ('plan', 'carp', 'target')
 #: Drawn size of the target disc, m across (the paper's 30 ft dead band is 9 m).
 TARGET_M = 10.0
 

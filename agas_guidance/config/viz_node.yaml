@@ -4,3 +4,5 @@ viz_node:
     use_sim_time: true
     target_enu_m: [0.0, 0.0]
     world_frame: map
+    rate_hz: 1.0
+    static_period_s: 10.0

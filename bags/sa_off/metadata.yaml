@@ -1,17 +1,18 @@
 rosbag2_bagfile_information:
   compression_format: ''
   compression_mode: ''
-  custom_data: null
+  custom_data:
+    agas.lost_messages: '{}'
   duration:
     nanoseconds: 209700000000
   files:
   - duration:
       nanoseconds: 209700000000
-    message_count: 2761
+    message_count: 2977
     path: sa_off.mcap
     starting_time:
       nanoseconds_since_epoch: 0
-  message_count: 2761
+  message_count: 2977
   relative_file_paths:
   - sa_off.mcap
   ros_distro: rosbags
@@ -19,48 +20,10 @@ rosbag2_bagfile_information:
     nanoseconds_since_epoch: 0
   storage_identifier: mcap
   topics_with_message_count:
-  - message_count: 430
-    topic_metadata:
-      name: /clock
-      offered_qos_profiles:
-      - avoid_ros_namespace_conventions: false
-        deadline:
-          nsec: 854775807
-          sec: 9223372036
-        depth: 0
-        durability: volatile
-        history: unknown
-        lifespan:
-          nsec: 854775807
-          sec: 9223372036
-        liveliness: automatic
-        liveliness_lease_duration:
-          nsec: 854775807
-          sec: 9223372036
-        reliability: reliable
-      serialization_format: cdr
-      type: rosgraph_msgs/msg/Clock
-      type_description_hash: 
-        RIHS01_692f7a66e93a3c83e71765d033b60349ba68023a8c689a79e48078bcb5c58564
-  - message_count: 0
+  - message_count: 11
     topic_metadata:
       name: /parameter_events
       offered_qos_profiles:
-      - avoid_ros_namespace_conventions: false
-        deadline:
-          nsec: 854775807
-          sec: 9223372036
-        depth: 0
-        durability: volatile
-        history: unknown
-        lifespan:
-          nsec: 854775807
-          sec: 9223372036
-        liveliness: automatic
-        liveliness_lease_duration:
-          nsec: 854775807
-          sec: 9223372036
-        reliability: reliable
       - avoid_ros_namespace_conventions: false
         deadline:
           nsec: 854775807
@@ -110,48 +73,10 @@ rosbag2_bagfile_information:
       type: rcl_interfaces/msg/ParameterEvent
       type_description_hash: 
         RIHS01_043e627780fcad87a22d225bc2a037361dba713fca6a6b9f4b869a5aa0393204
-  - message_count: 419
-    topic_metadata:
-      name: /pma/state
-      offered_qos_profiles:
-      - avoid_ros_namespace_conventions: false
-        deadline:
-          nsec: 854775807
-          sec: 9223372036
-        depth: 0
-        durability: volatile
-        history: unknown
-        lifespan:
-          nsec: 854775807
-          sec: 9223372036
-        liveliness: automatic
-        liveliness_lease_duration:
-          nsec: 854775807
-          sec: 9223372036
-        reliability: reliable
-      serialization_format: cdr
-      type: agas_interfaces/msg/ActuatorState
-      type_description_hash: 
-        RIHS01_e796f1afbc21bdb394618ebf395e1432db80c3579356f83a7d5319c3b834cb39
-  - message_count: 19
+  - message_count: 20
     topic_metadata:
       name: /rosout
       offered_qos_profiles:
-      - avoid_ros_namespace_conventions: false
-        deadline:
-          nsec: 854775807
-          sec: 9223372036
-        depth: 0
-        durability: transient_local
-        history: unknown
-        lifespan:
-          nsec: 0
-          sec: 10
-        liveliness: automatic
-        liveliness_lease_duration:
-          nsec: 854775807
-          sec: 9223372036
-        reliability: reliable
       - avoid_ros_namespace_conventions: false
         deadline:
           nsec: 854775807
@@ -201,32 +126,9 @@ rosbag2_bagfile_information:
       type: rcl_interfaces/msg/Log
       type_description_hash: 
         RIHS01_e28ce254ca8abc06abf92773b74602cdbf116ed34fbaf294fb9f81da9f318eac
-  - message_count: 1
+  - message_count: 419
     topic_metadata:
-      name: /sim/touchdown
-      offered_qos_profiles:
-      - avoid_ros_namespace_conventions: false
-        deadline:
-          nsec: 854775807
-          sec: 9223372036
-        depth: 0
-        durability: transient_local
-        history: unknown
-        lifespan:
-          nsec: 854775807
-          sec: 9223372036
-        liveliness: automatic
-        liveliness_lease_duration:
-          nsec: 854775807
-          sec: 9223372036
-        reliability: reliable
-      serialization_format: cdr
-      type: agas_interfaces/msg/Touchdown
-      type_description_hash: 
-        RIHS01_2e242b67ce4ce16756ff181f626336d9a6300a70b389f576b6f5c49b98f0ab55
-  - message_count: 421
-    topic_metadata:
-      name: /sim/truth
+      name: /pma/state
       offered_qos_profiles:
       - avoid_ros_namespace_conventions: false
         deadline:
@@ -244,12 +146,12 @@ rosbag2_bagfile_information:
           sec: 9223372036
         reliability: reliable
       serialization_format: cdr
-      type: nav_msgs/msg/Odometry
+      type: agas_interfaces/msg/ActuatorState
       type_description_hash: 
-        RIHS01_3cc97dc7fb7502f8714462c526d369e35b603cfc34d946e3f2eda2766dfec6e0
-  - message_count: 420
+        RIHS01_6fa0dd5585eea4071e3e7425874fc0dd65fb2dd5534a74939605ecf9402af83a
+  - message_count: 210
     topic_metadata:
-      name: /sim/wind
+      name: /viz/scene
       offered_qos_profiles:
       - avoid_ros_namespace_conventions: false
         deadline:
@@ -267,9 +169,9 @@ rosbag2_bagfile_information:
           sec: 9223372036
         reliability: reliable
       serialization_format: cdr
-      type: geometry_msgs/msg/Vector3Stamped
+      type: visualization_msgs/msg/MarkerArray
       type_description_hash: 
-        RIHS01_d4829622288cbb443886e7ea94ea5671a3b1be6bab4ad04224432a65f7d7887a
+        RIHS01_86cb8800b6fb05b5eff1abd7a56f62a5641d3ae9a1c29e78e67e704f1d067dcf
   - message_count: 1
     topic_metadata:
       name: /guidance/plan
@@ -339,6 +241,29 @@ rosbag2_bagfile_information:
       type: agas_interfaces/msg/ActuatorCommand
       type_description_hash: 
         RIHS01_4760e6c9e151f22537e265510df756b162e1f5914e046180dc89fa6a6c352c1a
+  - message_count: 424
+    topic_metadata:
+      name: /clock
+      offered_qos_profiles:
+      - avoid_ros_namespace_conventions: false
+        deadline:
+          nsec: 854775807
+          sec: 9223372036
+        depth: 0
+        durability: volatile
+        history: unknown
+        lifespan:
+          nsec: 854775807
+          sec: 9223372036
+        liveliness: automatic
+        liveliness_lease_duration:
+          nsec: 854775807
+          sec: 9223372036
+        reliability: reliable
+      serialization_format: cdr
+      type: rosgraph_msgs/msg/Clock
+      type_description_hash: 
+        RIHS01_692f7a66e93a3c83e71765d033b60349ba68023a8c689a79e48078bcb5c58564
   - message_count: 210
     topic_metadata:
       name: /compass/heading
@@ -408,4 +333,73 @@ rosbag2_bagfile_information:
       type: geometry_msgs/msg/TwistWithCovarianceStamped
       type_description_hash: 
         RIHS01_77b67434531e6529b7a0091357b186b6ebdb17fd9ffd3e0c7ce9d3fb11a44563
+  - message_count: 1
+    topic_metadata:
+      name: /sim/touchdown
+      offered_qos_profiles:
+      - avoid_ros_namespace_conventions: false
+        deadline:
+          nsec: 854775807
+          sec: 9223372036
+        depth: 0
+        durability: transient_local
+        history: unknown
+        lifespan:
+          nsec: 854775807
+          sec: 9223372036
+        liveliness: automatic
+        liveliness_lease_duration:
+          nsec: 854775807
+          sec: 9223372036
+        reliability: reliable
+      serialization_format: cdr
+      type: agas_interfaces/msg/Touchdown
+      type_description_hash: 
+        RIHS01_2e242b67ce4ce16756ff181f626336d9a6300a70b389f576b6f5c49b98f0ab55
+  - message_count: 421
+    topic_metadata:
+      name: /sim/truth
+      offered_qos_profiles:
+      - avoid_ros_namespace_conventions: false
+        deadline:
+          nsec: 854775807
+          sec: 9223372036
+        depth: 0
+        durability: volatile
+        history: unknown
+        lifespan:
+          nsec: 854775807
+          sec: 9223372036
+        liveliness: automatic
+        liveliness_lease_duration:
+          nsec: 854775807
+          sec: 9223372036
+        reliability: reliable
+      serialization_format: cdr
+      type: nav_msgs/msg/Odometry
+      type_description_hash: 
+        RIHS01_3cc97dc7fb7502f8714462c526d369e35b603cfc34d946e3f2eda2766dfec6e0
+  - message_count: 420
+    topic_metadata:
+      name: /sim/wind
+      offered_qos_profiles:
+      - avoid_ros_namespace_conventions: false
+        deadline:
+          nsec: 854775807
+          sec: 9223372036
+        depth: 0
+        durability: volatile
+        history: unknown
+        lifespan:
+          nsec: 854775807
+          sec: 9223372036
+        liveliness: automatic
+        liveliness_lease_duration:
+          nsec: 854775807
+          sec: 9223372036
+        reliability: reliable
+      serialization_format: cdr
+      type: geometry_msgs/msg/Vector3Stamped
+      type_description_hash: 
+        RIHS01_d4829622288cbb443886e7ea94ea5671a3b1be6bab4ad04224432a65f7d7887a
   version: 9

@@ -36,7 +36,8 @@ GRAPH = {'/clock': ('rosgraph_msgs/msg/Clock', CLOCK),
          '/gps/vel': ('geometry_msgs/msg/TwistWithCovarianceStamped', SIM_STREAM),
          '/compass/heading': ('sensor_msgs/msg/Imu', SIM_STREAM),
          '/guidance/status': ('agas_interfaces/msg/GuidanceStatus', SIM_STREAM),
-         '/guidance/plan': ('nav_msgs/msg/Path', LATCHED)}
+         '/guidance/plan': ('nav_msgs/msg/Path', LATCHED),
+         '/viz/scene': ('visualization_msgs/msg/MarkerArray', SIM_STREAM)}
 BEST_EFFORT = QoSProfile(depth=10, reliability=ReliabilityPolicy.BEST_EFFORT)
 #: A probe that holds a whole bag's fixes: a stall of the (loaded) test process between two
 #: player ticks must not overflow its queue (SIM_STREAM's 50 did, at 500x).

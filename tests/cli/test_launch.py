@@ -15,7 +15,8 @@ from agas_tools.launch_file import (LaunchFileError, NodeAction, load_launch, pa
 ROOT = Path(__file__).resolve().parents[2]
 LAUNCH_FILES = sorted((ROOT / 'ros_ws' / 'src').glob('*/launch/*.launch.yaml'))
 DROP_LAUNCH = ROOT / 'ros_ws' / 'src' / 'agas_bringup' / 'launch' / 'drop.launch.yaml'
-DROP_NODES = ['dynamics_node', 'pma_node', 'gps_node', 'compass_node', 'guidance_node']
+DROP_NODES = ['dynamics_node', 'pma_node', 'gps_node', 'compass_node', 'guidance_node',
+              'viz_node']
 
 
 def share(pkg: str) -> str:
@@ -40,7 +41,7 @@ def test_every_launch_file_parses_and_names_existing_files(path):
             assert isinstance(entry, dict) or entry.is_file(), (node.label, entry)
 
 
-def test_drop_launch_is_the_five_nodes_ending_at_touchdown():
+def test_drop_launch_is_the_five_nodes_and_the_scene_ending_at_touchdown():
     assert DROP_LAUNCH in LAUNCH_FILES
     launch = load_launch(DROP_LAUNCH, share_dir=share)
     assert [n.label for n in launch.nodes] == DROP_NODES

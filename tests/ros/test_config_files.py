@@ -14,6 +14,7 @@ pytestmark = pytest.mark.ros
 
 def node_classes():
     from agas_guidance.nodes.guidance_node import GuidanceNode
+    from agas_guidance.nodes.viz_node import VizNode
     from agas_sim.nodes.compass_node import CompassNode
     from agas_sim.nodes.dynamics_node import DynamicsNode
     from agas_sim.nodes.gps_node import GpsNode
@@ -22,6 +23,7 @@ def node_classes():
     return {('agas_sim', 'dynamics_node'): DynamicsNode, ('agas_sim', 'pma_node'): PmaNode,
             ('agas_sim', 'gps_node'): GpsNode, ('agas_sim', 'compass_node'): CompassNode,
             ('agas_guidance', 'guidance_node'): GuidanceNode,
+            ('agas_guidance', 'viz_node'): VizNode,
             ('sas_optimizer', 'sas_design_node'): SasDesignNode}
 
 

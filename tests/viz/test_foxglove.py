@@ -98,9 +98,9 @@ def test_a_foxglove_client_sees_the_whole_drop(tmp_path):
     assert fixes[1].header.stamp.sec == 1
     assert abs(fixes[0].latitude - 33.0178) < 0.05                 # over the Yuma drop zone
     last = scenes[-1]
-    names = {m.ns for m in last.markers}
-    assert {'canopy', 'load', 'plan', 'target', 'carp', 'wind', 'cone'} <= names
-    assert {m.header.frame_id for m in last.markers} == {'map'}      # REP-105 world frame
+    assert {'canopy', 'load', 'wind', 'cone'} <= {m.ns for m in last.markers}
+    assert {'plan', 'target', 'carp'} <= {m.ns for m in scenes[0].markers}    # sent at first
+    assert {m.header.frame_id for s in scenes for m in s.markers} == {'map'}   # REP-105
     canopy = next(m for m in last.markers if m.ns == 'canopy')
     load = next(m for m in last.markers if m.ns == 'load')
     assert canopy.pose.position.z > load.pose.position.z > 0.0
@@ -137,3 +137,20 @@ def test_the_committed_layout_names_fields_that_exist():
                 msg = msg[int(index.rstrip(']'))]
     scene_topics = doc['configById']['3D!agasscene']['topics']
     assert '/viz/scene' in scene_topics and set(scene_topics) <= set(DROP_TOPIC_TYPES)
+
+
+def test_the_bridge_declares_its_parameters_and_serves_on_a_free_port(ros_context):
+    from rclpy.parameter import Parameter
+
+    from agas_tools.foxglove_bridge import PARAMS, FoxgloveBridge
+    node = FoxgloveBridge(context=ros_context, parameter_overrides=[
+        Parameter('port', value=0)])
+    try:
+        assert node.port > 0
+        assert all(d.description for d in node.describe_parameters([p.name for p in PARAMS]))
+        with websockets_client.connect(f'ws://127.0.0.1:{node.port}',
+                                       subprotocols=[SUBPROTOCOL], open_timeout=5) as ws:
+            info = json.loads(ws.recv(timeout=5.0))
+        assert info['op'] == 'serverInfo' and info['name'] == 'agas'
+    finally:
+        node.destroy_node()

@@ -2,8 +2,12 @@
 
 Thin shell over :func:`agas_guidance.scene.drop_scene`. Subscribes ``/sim/truth``,
 ``/sim/wind``, ``/guidance/plan`` (latched) and ``/guidance/status``; publishes ``/viz/scene``
-(every marker in the REP-105 ``world_frame``, stamped with the truth's sim time) with every
-truth message, so it is recorded in the drop's bag like every other topic.
+(every marker in the REP-105 ``world_frame``, stamped with the truth's sim time) with the
+first truth message of every period of ``rate_hz`` (sim time), so it is recorded in the
+drop's bag like every other topic. The markers that do not move
+(:data:`agas_guidance.scene.STATIC`: plan, CARP, target) go out with the first scene that has
+them and then every ``static_period_s`` of sim time (a viewer keeps a marker until it is
+replaced; a late one gets them within that period), which keeps the topic small.
 """
 from __future__ import annotations
 
@@ -17,7 +21,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 from agas_common.node_main import spin_node
 from agas_common.params import Param, declare_parameters
 from agas_common.qos import LATCHED, SIM_STREAM
-from agas_guidance.scene import drop_scene
+from agas_guidance.scene import STATIC, drop_scene
 from agas_guidance.schemas import ScenarioFields
 from agas_sim.core.frames import yaw_to_quaternion
 from agas_sim.core.schema_tools import param_spec
@@ -26,6 +30,10 @@ from agas_sim.nodes.message_arrays import odometry_to_arrays
 PARAMS = (
     Param('target_enu_m', 'double_array', **param_spec(ScenarioFields, 'target_enu_m')),
     Param('world_frame', 'string', 'ENU world frame id of the markers (REP-105 map)'),
+    Param('rate_hz', 'double', 'scene rate, Hz of sim time (at most the truth rate)', 0.01,
+          1000.0),
+    Param('static_period_s', 'double', 'sim time between two sends of the markers that do '
+          'not move (plan, CARP, target), s', 0.1, 3600.0),
 )
 
 
@@ -38,6 +46,9 @@ class VizNode(Node):
         self._wind = None
         self._plan = None
         self._status: GuidanceStatus | None = None
+        self._static_due_ns: int | None = None      # next send of the static markers
+        self._period_ns = round(1e9 / self._p['rate_hz'])
+        self._last_period: int | None = None
         self._pub = self.create_publisher(MarkerArray, '/viz/scene', SIM_STREAM)
         self.create_subscription(Odometry, '/sim/truth', self._on_truth, SIM_STREAM)
         self.create_subscription(Vector3Stamped, '/sim/wind', self._on_wind, SIM_STREAM)
@@ -51,12 +62,16 @@ class VizNode(Node):
     def _on_plan(self, msg: Path) -> None:
         self._plan = np.array([[q.pose.position.x, q.pose.position.y, q.pose.position.z]
                                for q in msg.poses])
+        self._static_due_ns = None                  # a new plan: send it with the next scene
 
     def _on_status(self, msg: GuidanceStatus) -> None:
         self._status = msg
 
     def _on_truth(self, msg: Odometry) -> None:
-        _, pos, _, yaw = odometry_to_arrays(msg)
+        ns, pos, _, yaw = odometry_to_arrays(msg)
+        if self._last_period is not None and ns // self._period_ns <= self._last_period:
+            return                                  # this period has its scene (or a re-send)
+        self._last_period = ns // self._period_ns
         s = self._status
         items = drop_scene(
             pos, yaw, self._wind, self._plan,
@@ -64,6 +79,10 @@ class VizNode(Node):
             cone_radius_m=None if s is None else s.cone_radius_m,
             estimate=None if s is None else (s.estimate.x, s.estimate.y, s.estimate.z),
             target_en=self._p['target_enu_m'])
+        if self._static_due_ns is not None and ns < self._static_due_ns:
+            items = [i for i in items if i.ns not in STATIC]
+        elif self._plan is not None:
+            self._static_due_ns = ns + round(self._p['static_period_s'] * 1e9)
         self._pub.publish(marker_array(items, msg.header.stamp, self._p['world_frame']))
 
 

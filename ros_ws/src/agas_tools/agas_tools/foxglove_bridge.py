@@ -2,7 +2,8 @@
 
 The Foxglove WebSocket protocol (``foxglove.websocket.v1``; the pinned foxglove-sdk negotiates
 it under its current subprotocol name ``foxglove.sdk.v1``, the same messages) is served by
-foxglove-sdk (``foxglove.start_server``) on ``host``:``port``. Like the bag recorder (:mod:`agas_tools.bag_recorder`) the node lists the
+foxglove-sdk (``foxglove.start_server``) on ``host``:``port``.
+Like the bag recorder (:mod:`agas_tools.bag_recorder`) the node lists the
 graph's topics every ``discovery_period_s`` (wall) and gives each new, not hidden topic a
 *raw* subscription (the QoS every publisher offers: :func:`agas_tools.bagfile.request_qos`);
 each becomes a Foxglove channel with message encoding ``cdr`` and its ``ros2msg`` schema (the
@@ -88,7 +89,7 @@ class FoxgloveBridge(Node):
         self.create_timer(p['discovery_period_s'], self._discover, clock=steady)
         self.create_timer(0.05, self._check_release, clock=steady)
         self.get_logger().info(f"Foxglove WebSocket server on ws://{p['host']}:"
-                               f'{self._server.port} (Foxglove WebSocket protocol, subprotocol foxglove.sdk.v1)')
+                               f'{self._server.port} (subprotocol foxglove.sdk.v1)')
         self._discover()
 
     @property

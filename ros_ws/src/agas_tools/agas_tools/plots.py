@@ -110,7 +110,7 @@ def scene_tracks(bag_path: str | Path) -> dict:
             **pts, **pos}
 
 
-def plot_scene(bag_path: str | Path, path: str | Path, every: int = 20) -> Path:
+def plot_scene(bag_path: str | Path, path: str | Path, every: int = 10) -> Path:
     """The live view of a recorded drop, in two projections of the ``map`` frame: what RViz
     and Foxglove's 3D panel draw from ``/viz/scene``. Left: top view (ENU east/north) with the
     planned and flown tracks, the tolerance-cone rings every ``every`` scenes, the wind
