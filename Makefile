@@ -23,13 +23,14 @@ BUILD_INPUTS := $(shell find agas_sim agas_guidance sas_optimizer ros_ws/src/aga
 	   -o -name __init__.py \
 	   -o -path '*/launch/*' \) -type f 2>/dev/null)
 
-.PHONY: help setup build test demo bench lint lock clean
+.PHONY: help setup build test demo bench lint lock clean pure-check
 
 help:
 	@echo "make demo    set up, build, fly the default drop (plot in $(DEMO_OUT)/)"
 	@echo "make test    set up, build, run the tests"
 	@echo "make bench   performance figures (bench/)"
 	@echo "make lint    ruff"
+	@echo "make pure-check  pip-install the pure packages in a plain venv (no ROS), run agas montecarlo/sas"
 	@echo "make lock    regenerate requirements.lock from requirements.in"
 	@echo "make clean   remove build output (keeps .venv)"
 
@@ -51,6 +52,9 @@ demo: $(STAMP_BUILD)
 
 bench: $(STAMP_BUILD)
 	for b in bench/bench_*.py; do echo "== $$b"; $(WITH_ENV) python $$b || exit 1; done
+
+pure-check:
+	bench/pure_install.sh
 
 lint: $(STAMP_VENV)
 	$(VENV)/bin/ruff check .

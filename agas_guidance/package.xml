@@ -8,6 +8,7 @@
   <license>Apache-2.0</license>
 
   <exec_depend>rclpy</exec_depend>
+  <exec_depend>ament_index_python</exec_depend>
   <exec_depend>agas_common</exec_depend>
   <exec_depend>agas_interfaces</exec_depend>
   <exec_depend>agas_sim</exec_depend>
@@ -17,6 +18,7 @@
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>visualization_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-pydantic</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
@@ -24,6 +26,9 @@
   <test_depend>python3-pytest</test_depend>
 
   <export>
+    <!-- pip-only: no rosdep key; pip install them (versions: requirements.lock,
+         docs/ros2_setup.md) -->
+    <agas_pip_depend>filterpy</agas_pip_depend>
     <build_type>ament_python</build_type>
   </export>
 </package>

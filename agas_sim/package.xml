@@ -25,6 +25,9 @@
   <test_depend>python3-pytest</test_depend>
 
   <export>
+    <!-- pip-only: no rosdep key; pip install them (versions: requirements.lock,
+         docs/ros2_setup.md) -->
+    <agas_pip_depend>pymap3d</agas_pip_depend>
     <build_type>ament_python</build_type>
   </export>
 </package>

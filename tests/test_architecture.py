@@ -74,3 +74,32 @@ def test_layers_import_only_what_the_map_allows(layer):
 def test_relative_imports_resolve_to_the_package():
     gps_sa = REPO / 'agas_sim/agas_sim/core/gps/sa.py'
     assert {'agas_sim.core.schema_tools', 'agas_sim.core.gps.base'} <= imports(gps_sa)
+
+
+def test_every_pure_core_module_imports_with_ros_unimportable():
+    """The static check above, at run time: every module of the pure layers (their nodes/
+    excluded) imports in a fresh interpreter where rclpy, the message packages and the ament
+    index cannot be imported (tests/noros), so no import through a third party or a package
+    ``__init__`` pulls ROS in."""
+    import os
+    import subprocess
+    import sys
+    modules = []
+    for folder, _, pure in LAYERS.values():
+        if not pure:
+            continue
+        root = REPO / folder
+        for path in sorted(root.rglob('*.py')):
+            rel = path.relative_to(REPO / Path(folder).parts[0])
+            if 'nodes' in rel.parts:
+                continue
+            parts = rel.with_suffix('').parts
+            modules.append('.'.join(parts[:-1] if parts[-1] == '__init__' else parts))
+    assert len(modules) > 50
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(
+        [str(REPO / 'tests' / 'noros'), os.environ.get('PYTHONPATH', '')]))
+    code = ('import importlib, sys\nfor m in sys.argv[1:]:\n    importlib.import_module(m)\n'
+            "assert 'rclpy' not in sys.modules\n")
+    proc = subprocess.run([sys.executable, '-c', code, *modules], capture_output=True,
+                          text=True, env=env, timeout=300)
+    assert proc.returncode == 0, proc.stderr.strip().splitlines()[-1]

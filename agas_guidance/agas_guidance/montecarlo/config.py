@@ -8,6 +8,7 @@ the shared scenario block and the factors into :class:`Distribution` objects.
 from __future__ import annotations
 
 import copy
+import sys
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -132,12 +133,15 @@ def load_config(path: str | Path) -> MonteCarloConfig:
 
 
 def default_config_path() -> Path:
-    """The paper study, ``montecarlo_paper.yaml`` (installed config, else the source tree)."""
+    """The paper study, ``montecarlo_paper.yaml``: the installed config (ament index; else
+    ``<prefix>/share`` of a plain ``pip install``, no ROS), else the source tree."""
     try:
         from ament_index_python.packages import get_package_share_directory
         path = Path(get_package_share_directory('agas_guidance')) / 'config'
     except (ImportError, LookupError, OSError, ValueError):
-        path = Path(__file__).resolve().parents[2] / 'config'
+        path = Path(sys.prefix) / 'share' / 'agas_guidance' / 'config'
+        if not path.is_dir():
+            path = Path(__file__).resolve().parents[2] / 'config'
     return path / 'montecarlo_paper.yaml'
 
 

@@ -16,12 +16,23 @@
   <exec_depend>sas_optimizer</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>std_srvs</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
+  <exec_depend>nav_msgs</exec_depend>
+  <exec_depend>visualization_msgs</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-lz4</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 
   <export>
+    <!-- pip-only: no rosdep key; pip install them (versions: requirements.lock,
+         docs/ros2_setup.md) -->
+    <agas_pip_depend>rosbags</agas_pip_depend>
+    <agas_pip_depend>backports.zstd</agas_pip_depend>
+    <agas_pip_depend>tqdm</agas_pip_depend>
+    <agas_pip_depend>foxglove-sdk</agas_pip_depend>
     <build_type>ament_python</build_type>
   </export>
 </package>

@@ -1,0 +1,225 @@
+"""guidance_node: planned trajectory, navigation estimate and bang-bang tracking.
+
+Thin shell over :class:`agas_guidance.tracking.TrackingGuidance` (n = 1). At start it plans
+the drop from the forecast wind (:func:`agas_guidance.planner.plan_drops`, the plant's own
+equations) and publishes the plan on ``/guidance/plan`` (nav_msgs/Path, latched). Then, at
+every navigation epoch, it takes
+
+* ``/gps/fix`` (NavSatFix; STATUS_NO_FIX during an outage) and ``/gps/vel``,
+* ``/compass/heading`` (Imu orientation, REP-103 yaw) stamped with the same epoch,
+* the ``/pma/state`` answering its previous command (inputs left, valves),
+
+and publishes one ``/pma/command`` stamped with the epoch (every epoch, also when holding) and
+a ``/guidance/status``. An epoch is processed only when all its inputs are in, so the node
+takes the same decisions as the batch engine whatever the message timing; inputs re-sent for
+the last epoch are answered with the same command.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from agas_interfaces.msg import ActuatorCommand, ActuatorState, GuidanceStatus
+from geometry_msgs.msg import PoseStamped, TwistWithCovarianceStamped
+from nav_msgs.msg import Path
+from rclpy.node import Node
+from sensor_msgs.msg import Imu, NavSatFix, NavSatStatus
+
+from agas_common.node_main import spin_node
+from agas_common.params import Param, declare_parameters
+from agas_common.qos import COMMAND, LATCHED, SIM_STREAM
+from agas_guidance.control import BangBangParams
+from agas_guidance.navigation import Navigator
+from agas_guidance.planner import PlanRequest, plan_drops
+from agas_guidance.schemas import GuidanceSettings, ReleaseSettings, ScenarioFields
+from agas_guidance.tracking import TrackingGuidance
+from agas_sim.core.frames import GeodeticOrigin, quaternion_to_yaw
+from agas_sim.core.message_roundtrip import fix_to_enu
+from agas_sim.core.plant import ns_to_s, period_ns
+from agas_sim.core.schema_tools import param_spec
+from agas_sim.core.settings import DropZone, GpsSettings, PlantSettings, SimSettings
+from agas_sim.nodes.message_arrays import ns_to_stamp, stamp_to_ns
+
+PARAMS = (
+    Param('enabled', 'bool', **param_spec(GuidanceSettings, 'enabled')),
+    Param('navigation', 'string', **param_spec(GuidanceSettings, 'navigation')),
+    Param('canopy', 'string', **param_spec(PlantSettings, 'canopy', 'canopy type (for the '
+                                           'planned trajectory)')),
+    Param('payload_kg', 'double', **param_spec(PlantSettings, 'payload_kg',
+                                               'suspended payload mass [kg]')),
+    Param('forecast_wind', 'string', "forecast wind to plan on: a profile file, a shipped "
+          "profile name, or 'calm'"),
+    Param('release_altitude_m', 'double', **param_spec(ReleaseSettings, 'altitude_m')),
+    Param('target_enu_m', 'double_array', **param_spec(ScenarioFields, 'target_enu_m')),
+    Param('origin_latitude_deg', 'double', **param_spec(DropZone, 'latitude_deg')),
+    Param('origin_longitude_deg', 'double', **param_spec(DropZone, 'longitude_deg')),
+    Param('origin_altitude_m', 'double', **param_spec(DropZone, 'altitude_m')),
+    Param('nav_rate_hz', 'double', **param_spec(GpsSettings, 'rate_hz', 'navigation (GPS) '
+                                                'rate: the epoch grid [Hz]')),
+    Param('step_s', 'double', **param_spec(SimSettings, 'step_s', "integration step of the "
+                                           "planning propagation (= the dynamics node's) [s]")),
+    Param('cone_top_m', 'double', **param_spec(GuidanceSettings, 'cone_top_m')),
+    Param('cone_ground_m', 'double', **param_spec(GuidanceSettings, 'cone_ground_m')),
+    Param('deadband_m', 'double', **param_spec(GuidanceSettings, 'deadband_m')),
+    Param('axis_threshold', 'double', **param_spec(GuidanceSettings, 'axis_threshold')),
+    Param('command_timeout_s', 'double', **param_spec(GuidanceSettings, 'command_timeout_s')),
+    Param('world_frame', 'string', 'ENU world frame id of the plan and status'),
+)
+
+
+def _validate(p: dict) -> None:
+    if len(p['target_enu_m']) != 2:
+        raise ValueError("parameter 'target_enu_m' needs 2 values [east, north] m")
+    BangBangParams.from_parameters(p)
+
+
+class GuidanceNode(Node):
+    """Guidance computer; see the module docstring."""
+
+    def __init__(self, **kwargs):
+        super().__init__('guidance_node', **kwargs)
+        p = declare_parameters(self, 'agas_guidance', PARAMS, validate=_validate)
+        self._p = p
+        self._origin = GeodeticOrigin(p['origin_latitude_deg'], p['origin_longitude_deg'],
+                                      p['origin_altitude_m'])
+        plan = plan_drops([PlanRequest.from_parameters(p)], round(p['step_s'] * 1e9))
+        self._period_ns = period_ns(p['nav_rate_hz'], "parameter 'nav_rate_hz'")
+        self._guidance = TrackingGuidance(
+            BangBangParams.from_parameters(p), plan.trajectory, plan.carp_enu_m[:, 2],
+            Navigator(p['navigation'], 1, ns_to_s(self._period_ns)), np.array([p['enabled']]))
+
+        self._fixes: dict[int, NavSatFix] = {}
+        self._vels: dict[int, TwistWithCovarianceStamped] = {}
+        self._headings: dict[int, Imu] = {}
+        self._answers: dict[int, ActuatorState] = {}
+        self._last_ns: int | None = None         # last epoch processed
+        self._last_command: ActuatorCommand | None = None
+
+        self._cmd_pub = self.create_publisher(ActuatorCommand, '/pma/command', COMMAND)
+        self._status_pub = self.create_publisher(GuidanceStatus, '/guidance/status', SIM_STREAM)
+        self._plan_pub = self.create_publisher(Path, '/guidance/plan', LATCHED)
+        self.create_subscription(NavSatFix, '/gps/fix', self._on_fix, SIM_STREAM)
+        self.create_subscription(TwistWithCovarianceStamped, '/gps/vel', self._on_vel,
+                                 SIM_STREAM)
+        self.create_subscription(Imu, '/compass/heading', self._on_heading, SIM_STREAM)
+        self.create_subscription(ActuatorState, '/pma/state', self._on_actuators, SIM_STREAM)
+        self._plan_pub.publish(self._plan_message(plan))
+        carp = plan.carp_enu_m[0]
+        self.get_logger().info(f'plan: CARP ({carp[0]:.1f}, {carp[1]:.1f}) m at {carp[2]:.0f} m, '
+                               f'{plan.flight_time_s[0]:.0f} s to the target')
+
+    # -- inputs ----------------------------------------------------------------------------
+    def _on_fix(self, msg: NavSatFix) -> None:
+        self._store(self._fixes, msg)
+
+    def _on_vel(self, msg: TwistWithCovarianceStamped) -> None:
+        self._store(self._vels, msg)
+
+    def _on_heading(self, msg: Imu) -> None:
+        o = msg.orientation
+        if not all(math.isfinite(v) for v in (o.x, o.y, o.z, o.w)) or \
+                not math.isfinite(msg.orientation_covariance[8]):
+            self.get_logger().error('/compass/heading rejected: field orientation not finite',
+                                    throttle_duration_sec=5.0)
+            return
+        self._store(self._headings, msg)
+
+    def _on_actuators(self, msg: ActuatorState) -> None:
+        if msg.command_count and stamp_to_ns(msg.command_stamp) == stamp_to_ns(msg.header.stamp):
+            self._answers[stamp_to_ns(msg.command_stamp)] = msg
+            self._try_epochs()
+
+    def _store(self, table: dict, msg) -> None:
+        ns = stamp_to_ns(msg.header.stamp)
+        if ns % self._period_ns:
+            return                                  # not on the navigation grid
+        if self._last_ns is not None and ns <= self._last_ns:
+            if ns == self._last_ns and self._last_command is not None:
+                self._cmd_pub.publish(self._last_command)   # a re-sent epoch: same answer
+            return
+        table[ns] = msg
+        self._try_epochs()
+
+    # -- epochs ----------------------------------------------------------------------------
+    def _try_epochs(self) -> None:
+        while True:
+            ready = sorted(t for t in self._fixes if t in self._headings and self._inputs_in(t)
+                           and (self._last_ns is None or t > self._last_ns))
+            if not ready:
+                return
+            self._epoch(ready[0])
+
+    def _inputs_in(self, ns: int) -> bool:
+        fix = self._fixes[ns]
+        if fix.status.status >= NavSatStatus.STATUS_FIX and ns not in self._vels:
+            return False
+        return self._last_ns is None or self._last_ns in self._answers
+
+    def _epoch(self, ns: int) -> None:
+        fix, heading = self._fixes[ns], self._headings[ns]
+        ok = fix.status.status >= NavSatStatus.STATUS_FIX and all(
+            math.isfinite(v) for v in (fix.latitude, fix.longitude, fix.altitude))
+        if ok:
+            pos = fix_to_enu(np.array([fix.latitude]), np.array([fix.longitude]),
+                                  np.array([fix.altitude]), self._origin)
+            v = self._vels[ns].twist
+            vel = np.array([[v.twist.linear.x, v.twist.linear.y, v.twist.linear.z]])
+            fix_sigma = np.sqrt(np.array([fix.position_covariance[i] for i in (0, 4, 8)]))[None]
+            vel_sigma = np.sqrt(np.array([v.covariance[i] for i in (0, 7, 14)]))[None]
+        else:
+            pos, vel = np.full((1, 3), np.nan), np.zeros((1, 3))
+            fix_sigma = vel_sigma = np.ones((1, 3))
+        o = heading.orientation
+        yaw = np.array([quaternion_to_yaw((o.x, o.y, o.z, o.w))])
+        yaw_sigma = np.sqrt(np.array([heading.orientation_covariance[8]]))
+        answer = self._answers.get(self._last_ns) if self._last_ns is not None else None
+        vented = np.array([answer.vented if answer else [False] * 4], dtype=bool)
+        remaining = np.array([answer.inputs_remaining if answer else -1])
+        vent = self._guidance.epoch(pos, np.array([ok]), vel, yaw, (fix_sigma, vel_sigma,
+                                                                    yaw_sigma), vented, remaining)
+        cmd = ActuatorCommand(vent=[bool(x) for x in vent[0]],
+                              timeout_s=float(self._p['command_timeout_s']))
+        cmd.header.stamp = ns_to_stamp(ns)
+        self._last_ns, self._last_command = ns, cmd
+        self._cmd_pub.publish(cmd)
+        self._status_pub.publish(self._status(ns, answer))
+        for table in (self._fixes, self._vels, self._headings):
+            for done in [t for t in table if t <= ns]:
+                del table[done]
+        for done in [t for t in self._answers if t < ns]:
+            del self._answers[done]
+
+    # -- outputs ---------------------------------------------------------------------------
+    def _status(self, ns: int, answer: ActuatorState | None) -> GuidanceStatus:
+        g = self._guidance
+        msg = GuidanceStatus(nav_mode=self._p['navigation'], gps_valid=bool(g.gps_valid[0]),
+                             error_m=float(g.error_m[0]), cone_radius_m=float(g.cone_m[0]),
+                             control_active=bool(g.active[0]),
+                             risers=list(self._last_command.vent),
+                             inputs_used=int(answer.inputs_used) if answer else 0)
+        msg.header.stamp = ns_to_stamp(ns)
+        msg.header.frame_id = self._p['world_frame']
+        est = g.nav.position[0]
+        msg.altitude_m = float(est[2]) if math.isfinite(est[2]) else math.nan
+        msg.planned.x, msg.planned.y = (float(v) for v in g.planned_en[0])
+        msg.estimate.x, msg.estimate.y, msg.estimate.z = (float(v) for v in est)
+        return msg
+
+    def _plan_message(self, plan) -> Path:
+        path = Path()
+        path.header.frame_id = self._p['world_frame']
+        alt = plan.trajectory.altitude[0]
+        xy = plan.trajectory.values[0]
+        keep = alt <= plan.carp_enu_m[0, 2] + 1e-6
+        for z, (x, y) in zip(alt[keep][::-1], xy[keep][::-1], strict=True):
+            pose = PoseStamped()
+            pose.header.frame_id = path.header.frame_id
+            pose.pose.position.x, pose.pose.position.y, pose.pose.position.z = (
+                float(x), float(y), float(z))
+            pose.pose.orientation.w = 1.0
+            path.poses.append(pose)
+        return path
+
+
+def main(args=None) -> int:
+    return spin_node(GuidanceNode, args)
