@@ -3,7 +3,6 @@ from __future__ import annotations
 
 import json
 
-import numpy as np
 import pytest
 import yaml
 
@@ -23,11 +22,10 @@ def test_drop_is_reproducible_and_equals_the_core(agas, tmp_path):
     assert (tmp_path / 'drop.png').stat().st_size > 10_000
     second = parse_json(agas('drop', '--json'))
     core = parse_json(agas('drop', '--json', '--engine', 'core'))
-    for other in (second, core):
-        gap = np.subtract(first['impact_enu_m'], other['impact_enu_m'])
-        assert np.linalg.norm(gap) < 1.0
+    for other in (second, core):      # bit for bit (the JSON rounds to the millimetre)
+        assert first['impact_enu_m'] == other['impact_enu_m']
         assert first['control_inputs'] == other['control_inputs']
-    assert first['flight_time_s'] == pytest.approx(core['flight_time_s'], abs=1e-3)
+        assert first['flight_time_s'] == other['flight_time_s']
     assert first['miss_m'] < 200.0
 
 

@@ -103,6 +103,6 @@ def test_a_batch_drop_equals_the_same_drop_through_the_node_graph(agas, tmp_path
     core = mc.run_montecarlo(config)
     graph = parse_json(agas('drop', '--scenario', str(path), '--json', timeout=300.0))
     assert graph['engine'] == 'graph' and graph['seed'] == drop.scenario.seed
-    gap = np.subtract(graph['impact_enu_m'][:2], core.impact_enu_m[i, :2])
-    assert np.linalg.norm(gap) < 1.0
+    # bit for bit: the JSON rounds to the millimetre, with the function used here
+    assert graph['impact_enu_m'][:2] == [round(float(v), 3) for v in core.impact_enu_m[i, :2]]
     assert graph['control_inputs'] == core.control_inputs[i]

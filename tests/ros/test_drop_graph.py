@@ -31,7 +31,8 @@ def test_perfect_sensors_guided_drop_lands_within_20_m_and_equals_the_core(ros_c
     graph = fly_in_process(s, ros_context)
     assert np.hypot(*(impact(graph) - s.target_en)) < 20.0
     core = run_drops([s])
-    assert np.linalg.norm(impact(graph) - core.impact_enu_m[0, :2]) < 1.0
+    assert (impact(graph) == core.impact_enu_m[0, :2]).all()          # bit for bit
+    assert graph['touchdown'].flight_time_s == core.flight_time_s[0]
     assert graph['control_inputs'] == core.control_inputs[0]
 
 
@@ -56,7 +57,7 @@ def test_gps_outage_mid_descent_holds_and_recovers(ros_context):
     held = [tuple(m.risers) for m in st if 79 <= m.header.stamp.sec < 90]
     assert len(set(held)) == 1                      # the last state holds through the outage
     core = run_drops([s])
-    assert np.linalg.norm(impact(graph) - core.impact_enu_m[0, :2]) < 1.0
+    assert (impact(graph) == core.impact_enu_m[0, :2]).all()          # bit for bit
 
 
 def test_silent_gps_outage_does_not_stop_the_drop(ros_context):
