@@ -16,9 +16,13 @@ pip=("$venv/bin/python" -m pip install --quiet --disable-pip-version-check)
 # The pure stack only (no ros-jazzy-*), at the lock's versions.
 "${pip[@]}" -c "$root/requirements.lock" setuptools numpy scipy pydantic pyyaml matplotlib \
   filterpy pymap3d tqdm
+# Each package from a copy (setuptools builds in the source folder: keep the tree clean).
+src="$(mktemp -d)"
 for pkg in agas_sim agas_guidance sas_optimizer ros_ws/src/agas_tools; do
-  "${pip[@]}" --no-deps --no-build-isolation "$root/$pkg"
+  cp -rL "$root/$pkg" "$src/"
+  "${pip[@]}" --no-deps --no-build-isolation "$src/$(basename "$pkg")"
 done
+rm -rf "$src"
 cd "$venv"                                   # not the source tree: the installed packages
 if "$venv/bin/python" -c 'import rclpy' 2>/dev/null; then
   echo "pure_install: rclpy is importable in $venv; not a plain venv" >&2; exit 1
