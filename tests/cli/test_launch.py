@@ -178,3 +178,13 @@ def test_agas_launch_bad_input_exits_2(agas, tmp_path):
     assert proc.returncode == 2 and 'launch files: drop.launch.yaml' in proc.stderr
     shown = agas('launch', 'agas_bringup', 'drop.launch.yaml', '--show-args')
     assert shown.returncode == 0 and "'drop_params'" in shown.stdout
+
+
+@pytest.mark.parametrize('args, message', [
+    (('--rate', '-1'), '--rate = -1: must be in [0, 1000]'),
+    (('--foxglove', '70000'), '--foxglove 70000: the port must be in [0, 65535]'),
+    (('--foxglove', '--engine', 'core'), '--foxglove needs the node graph'),
+])
+def test_agas_drop_live_options_refuse_bad_values(agas, args, message):
+    proc = agas('drop', *args)
+    assert proc.returncode == 2 and message in proc.stderr, proc.stderr
