@@ -2,7 +2,7 @@
 
     ros_ws/scripts/with_env.sh python bench/bench_drop.py [--repeat 3]
 
-Runs `agas drop --json` (five node processes, lock-stepped) and `agas drop --engine core
+Runs `agas drop --json` (five node processes and viz_node, lock-stepped) and `agas drop --engine core
 --json` on the default scenario and prints the `sim_speedup` figures (flight time over the
 wall time from the plant's start to touchdown; process start-up is excluded). Target: >= 50x
 for the graph.
@@ -29,7 +29,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--repeat', type=int, default=3)
     args = parser.parse_args()
-    for engine, label in (('graph', 'node graph (5 processes)'), ('core', 'batch engine, 1 drop')):
+    for engine, label in (('graph', 'node graph (6 processes)'), ('core', 'batch engine, 1 drop')):
         runs = speedups(engine, args.repeat)
         print(f'agas drop, {label:26s} {statistics.median(runs):6.1f}x real time '
               f'(runs: {", ".join(f"{r:.1f}" for r in runs)})')
