@@ -3,9 +3,9 @@
     ros_ws/scripts/with_env.sh python bench/bench_drop.py [--repeat 3]
 
 Runs `agas drop --json` (five node processes and viz_node, lock-stepped) and
-`agas drop --engine core --json` on the default scenario and prints the `sim_speedup` figures (flight time over the
-wall time from the plant's start to touchdown; process start-up is excluded). Target: >= 50x
-for the graph.
+`agas drop --engine core --json` on the default scenario and prints the `sim_speedup`
+figures (flight time over the wall time from the plant's start to touchdown; process
+start-up is excluded). Target: >= 50x for the graph.
 """
 from __future__ import annotations
 
