@@ -5,7 +5,8 @@ our graph's Fast DDS nodes, on one machine (docs/dds_interop.md):
   discovers nothing (the ROS side only announces itself on loopback, unicast);
 * with loopback-only unicast (interface 127.0.0.1, multicast off, peer 127.0.0.1) it sees and
   decodes /gps/fix;
-* with SUBNET on the ROS side, Cyclone's defaults (multicast on the network interface) do;
+* with SUBNET on the ROS side, Cyclone's defaults (multicast on the network interface) do, and
+  a whole drop's every topic arrives and decodes (IDL types built from the .msg files);
 * LOCALHOST is no firewall: a participant that reaches the machine's network address (here
   the interface's own address, as a remote host would, multicast off) discovers and reads the
   LOCALHOST node too.
@@ -89,3 +90,85 @@ def test_localhost_does_not_stop_a_participant_on_the_network_address():
     if address is None:
         pytest.skip('no network interface besides loopback')
     assert listen('LOCALHOST', cyclone_config(address))['received'] >= 5
+
+
+def _spec(desc) -> list:
+    """rosbags' field description as the listener's JSON spec."""
+    kind, detail = desc
+    name = kind.name.lower()
+    if name == 'base':
+        return ['base', detail[0]]
+    if name == 'name':
+        return ['name', detail]
+    if name == 'array':
+        return ['array', _spec(detail[0]), detail[1]]
+    return ['sequence', _spec(detail[0])]
+
+
+def drop_types(path: Path) -> Path:
+    """The listener's TYPES.json for every topic of a drop: the field specs of each message
+    type and those it contains, read from the .msg definitions (rosbags' parser: no ROS
+    code goes to the Cyclone side)."""
+    from agas_tools.bagfile import TypeRegistry
+    from agas_tools.drop_launcher import DROP_TOPIC_TYPES
+    registry = TypeRegistry()
+    specs, todo = {}, list(DROP_TOPIC_TYPES.values())
+    while todo:
+        name = todo.pop()
+        if name in specs:
+            continue
+        registry.ensure(name)
+        specs[name] = [[f, _spec(d)] for f, d in registry.store.fielddefs[name][1]]
+        todo += [s[1] for _, s in _walk(specs[name])]
+    latched = {'/sim/touchdown', '/guidance/plan'}
+    path.write_text(json.dumps({'topics': {t: [m, t in latched]
+                                           for t, m in DROP_TOPIC_TYPES.items()},
+                                'types': specs}))
+    return path
+
+
+def _walk(fields):
+    for name, spec in fields:
+        while spec[0] in ('array', 'sequence'):
+            spec = spec[1]
+        if spec[0] == 'name':
+            yield name, spec
+
+
+def test_with_subnet_cyclone_sees_and_decodes_every_topic_of_a_drop(tmp_path):
+    """A whole drop (``agas launch agas_bringup drop.launch.yaml``) under SUBNET: a Cyclone
+    participant with its defaults receives and decodes every topic of it (IDL types built
+    from the .msg definitions alone)."""
+    import shutil
+    exe = shutil.which('agas')
+    if exe is None:
+        pytest.skip('agas is not on PATH (run inside ros_ws/scripts/env.sh)')
+    domain = os.environ['ROS_DOMAIN_ID']
+    cenv = {k: v for k, v in os.environ.items() if k != 'CYCLONEDDS_URI'}
+    listener = subprocess.Popen([sys.executable, str(HERE / 'cyclone_listener.py'), domain,
+                                 '120', str(drop_types(tmp_path / 'types.json'))], env=cenv,
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    launch = None
+    try:
+        assert listener.stdout.readline().strip() == 'listening', listener.stderr.read()
+        launch = subprocess.Popen([exe, 'launch', 'agas_bringup', 'drop.launch.yaml',
+                                   '--log-dir', str(tmp_path / 'logs')],
+                                  env=dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='SUBNET'),
+                                  stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        out, err = listener.communicate(timeout=150)
+        assert listener.returncode == 0, err
+        assert launch.wait(timeout=120) == 0
+    finally:
+        for proc in (listener, launch):
+            if proc is not None and proc.poll() is None:
+                proc.kill()
+                proc.wait()
+    seen = json.loads(out)
+    from agas_tools.drop_launcher import DROP_TOPIC_TYPES
+    assert set(seen['counts']) == set(DROP_TOPIC_TYPES)
+    assert all(seen['counts'].values()), seen['counts']
+    first = seen['first']
+    assert first['/sim/touchdown']['flight_time_s'] > 100.0
+    assert abs(first['/gps/fix']['latitude'] - 33.0178) < 0.05
+    assert first['/guidance/plan']['header']['frame_id'] == 'map'
+    assert first['/viz/scene']['markers'][0]['ns'] in {'canopy', 'load', 'risers', 'plan'}
