@@ -1,9 +1,11 @@
 """The drop launcher behind ``agas drop``: one guided drop through the node graph (separate
 processes), all five nodes in one process (tests), or the batch engine.
 
-The launcher resolves the scenario (seed draws, CARP from the forecast plan), starts
-dynamics_node, pma_node, gps_node, compass_node and guidance_node as OS processes with the
-scenario's parameters, waits until the graph is connected, starts the lock-stepped plant, and
+The launcher resolves the scenario (seed draws, CARP from the forecast plan), writes the
+drop's parameters (one file, a section per node: :func:`write_drop_params`), runs the graph's
+launch file ``agas_bringup/launch/drop.launch.yaml`` with it (the one description of the
+graph: ``ros2 launch`` and ``agas launch`` run the same file), waits until the graph is
+connected, starts the lock-stepped plant, and
 waits for the touchdown. A monitor node in this process records what the plot and the
 summary need. Every process is stopped with SIGINT (SIGKILL after a grace period) whatever
 happens. ``--engine core`` flies the same drop in the batch engine instead (no ROS).
@@ -23,8 +25,10 @@ from agas_guidance.drop_parameters import DYNAMICS, PMA, drop_parameters
 from agas_guidance.batch_engine import check_rates, plan_scenarios, run_drops
 from agas_guidance.scenario import Scenario
 from agas_sim.core.plant import period_ns
+from agas_sim.core.wind import WindProfile, resolve_wind_profile
 
 from .graph import NodeGraph
+from .launch_file import load_launch
 
 #: Wall time to wait, after touchdown, for the actuator answer of the last epoch, s.
 ANSWER_WAIT_S = 5.0
@@ -46,7 +50,7 @@ DROP_TOPIC_TYPES = {
     '/gps/vel': 'geometry_msgs/msg/TwistWithCovarianceStamped',
     '/compass/heading': 'sensor_msgs/msg/Imu',
     '/guidance/status': 'agas_interfaces/msg/GuidanceStatus',
-    '/guidance/plan': 'nav_msgs/msg/Path'}
+    '/guidance/plan': 'nav_msgs/msg/Path', '/viz/scene': 'visualization_msgs/msg/MarkerArray'}
 DROP_TOPICS = tuple(DROP_TOPIC_TYPES)
 #: Rates of the truth stream and of the actuators' periodic report in a drop, Hz. Every message
 #: costs each subscriber process CPU time; these keep the graph well above 50x real time on
@@ -129,23 +133,40 @@ def truth_rate_hz(scenario: Scenario) -> float:
     return scenario.gps_rate_hz * max(1, round(TRUTH_RATE_HZ / scenario.gps_rate_hz))
 
 
+#: The scene publisher (RViz, Foxglove) the launch file adds to the drop's five nodes.
+VIZ = ('agas_guidance', 'viz_node')
 #: File of each wind profile a node is given, in the run directory.
 WIND_FILES = {'wind_profile': 'wind_actual.yaml', 'forecast_wind': 'wind_forecast.yaml'}
+#: The graph's launch file (package, file) and the name of the drop's parameters file.
+DROP_LAUNCH = ('agas_bringup', 'drop.launch.yaml')
+DROP_PARAMS_FILE = 'drop.params.yaml'
+
+
+def _wind_parameter(profile: WindProfile, path: Path) -> str:
+    """A node's wind parameter: the shipped profile's name if ``profile`` is one (so that a
+    parameters file works on any machine), else ``profile`` written to ``path``."""
+    try:
+        shipped = resolve_wind_profile(profile.name) if profile.name else None
+    except ValueError:
+        shipped = None
+    if shipped is not None and all(np.array_equal(getattr(shipped, a), getattr(profile, a))
+                                   for a in ('altitude_m', 'east_mps', 'north_mps')):
+        return profile.name
+    path.write_text(profile.to_yaml(), encoding='utf-8')
+    return str(path)
 
 
 def node_parameters(scenario: Scenario, carp_enu_m: np.ndarray,
                     run_dir: Path) -> dict[tuple[str, str], dict]:
     """Parameters of every node of the drop, by (package, executable): the drop's
     (:func:`agas_guidance.drop_parameters.drop_parameters`, the mapping the batch engine uses)
-    with its wind profiles written to files in ``run_dir``, and the graph's own (truth and
-    report rates, lock-step, start on the service)."""
+    with its wind profiles given by shipped name or written to files in ``run_dir``, and the
+    graph's own (truth and report rates, lock-step, start on the service)."""
     params = drop_parameters(scenario, carp_enu_m)
     for p in params.values():
         for key, name in WIND_FILES.items():
             if key in p:
-                path = run_dir / name
-                path.write_text(p[key].to_yaml(), encoding='utf-8')
-                p[key] = str(path)
+                p[key] = _wind_parameter(p[key], run_dir / name)
     outage = scenario.gps_outage
     silent = outage is not None and outage.mode == 'silent'
     params[DYNAMICS].update({
@@ -154,12 +175,44 @@ def node_parameters(scenario: Scenario, carp_enu_m: np.ndarray,
         # a silent GPS answers no epoch of its outage: do not wait long for those
         'sync_timeout_s': 0.3 if silent else 5.0, 'autostart': False, 'real_time_factor': 0.0})
     params[PMA]['publish_rate_hz'] = REPORT_RATE_HZ
+    params[VIZ] = {'target_enu_m': [float(v) for v in scenario.target_en]}
     return params
+
+
+def write_drop_params(params: dict[tuple[str, str], dict], path: Path) -> Path:
+    """One ROS 2 parameters file holding every node's section (``<node>: ros__parameters``),
+    the ``drop_params`` argument of drop.launch.yaml."""
+    import yaml
+    doc = {exe: {'ros__parameters': p} for (_, exe), p in params.items()}
+    Path(path).write_text('# The parameters of one AGAS drop, a section per node (written by '
+                          'agas drop; the drop_params\n# argument of agas_bringup/launch/'
+                          'drop.launch.yaml).\n' + yaml.safe_dump(doc, sort_keys=False),
+                          encoding='utf-8')
+    return Path(path)
+
+
+def drop_launch_file() -> Path:
+    """The installed drop.launch.yaml."""
+    from ament_index_python.packages import get_package_share_directory
+    pkg, name = DROP_LAUNCH
+    return Path(get_package_share_directory(pkg)) / 'launch' / name
+
+
+def launch_drop_graph(graph: NodeGraph, params: dict[tuple[str, str], dict]) -> list[str]:
+    """Start the drop's nodes from drop.launch.yaml with ``params`` (released by the
+    ``/dynamics_node/start`` service, not at touchdown's end: the monitor does both); returns
+    the node names."""
+    path = write_drop_params(params, graph.run_dir / DROP_PARAMS_FILE)
+    launch = load_launch(drop_launch_file(), {'drop_params': str(path),
+                                              'start_when_subscribed': 'false',
+                                              'exit_at_touchdown': 'false'})
+    return [graph.launch(action, capture=True).name for action in launch.nodes]
 
 
 def fly_graph(scenario: Scenario, run_dir: Path | None = None, timeout_s: float = 600.0,
               extra_nodes: dict[tuple[str, str], dict] | None = None,
-              traces: bool = True, wait_for: tuple[str, ...] = ()) -> DropRecord:
+              traces: bool = True, wait_for: tuple[str, ...] = (),
+              rate: float = 0.0, connect_timeout_s: float = CONNECT_TIMEOUT_S) -> DropRecord:
     """The drop through the node graph, each node its own process (module docstring).
 
     ``extra_nodes`` (e.g. the bag recorder) are started first, must be up before the plant
@@ -169,7 +222,8 @@ def fly_graph(scenario: Scenario, run_dir: Path | None = None, timeout_s: float 
     ``/<name>/topics`` (one topic name per line), that they subscribe to every topic of
     :data:`DROP_TOPICS` before the plant starts, so they miss no epoch. The run directory
     (node params, wind files, logs) is removed on success unless ``run_dir`` was given; on
-    failure it is kept and named in the error.
+    failure it is kept and named in the error. ``rate`` paces sim time at that many times
+    real time (0: as fast as it goes).
     """
     carp = plan_scenarios([scenario]).carp_enu_m[0]
     try:
@@ -180,14 +234,15 @@ def fly_graph(scenario: Scenario, run_dir: Path | None = None, timeout_s: float 
     run_dir = Path(run_dir) if keep else Path(tempfile.mkdtemp(prefix='agas-drop-'))
     extras, graph = NodeGraph(run_dir), NodeGraph(run_dir)
     params = node_parameters(scenario, carp, run_dir)
+    params[DYNAMICS]['real_time_factor'] = float(rate)
     ok = False
     try:
         for (pkg, exe), p in (extra_nodes or {}).items():
             extras.start(pkg, exe, p)
-        for (pkg, exe), p in params.items():
-            graph.start(pkg, exe, p)
-        record = _monitor(scenario, (extras, graph), [exe for _, exe in params] +
-                          [exe for _, exe in (extra_nodes or {})], timeout_s, traces, wait_for)
+        names = launch_drop_graph(graph, params)
+        record = _monitor(scenario, (extras, graph), names +
+                          [exe for _, exe in (extra_nodes or {})], timeout_s, traces, wait_for,
+                          connect_timeout_s)
         record.release_enu_m = np.asarray(params[('agas_sim', 'dynamics_node')]
                                           ['release_position_m'])
         record.carp_enu_m = carp
@@ -206,7 +261,8 @@ def fly_graph(scenario: Scenario, run_dir: Path | None = None, timeout_s: float 
 
 
 def _monitor(scenario: Scenario, graphs: tuple[NodeGraph, ...], names: list[str],
-             timeout_s: float, traces: bool, wait_for: tuple[str, ...]) -> DropRecord:
+             timeout_s: float, traces: bool, wait_for: tuple[str, ...],
+             connect_timeout_s: float = CONNECT_TIMEOUT_S) -> DropRecord:
     """Wait for the graph (and the ``wait_for`` nodes), start the plant, record until
     touchdown."""
     import rclpy
@@ -288,7 +344,7 @@ def _monitor(scenario: Scenario, graphs: tuple[NodeGraph, ...], names: list[str]
                 and time.monotonic() - last_announcement[0] >= ANNOUNCE_SETTLE_S)
 
     try:
-        spin_until(connected, CONNECT_TIMEOUT_S, 'the node graph to connect' + (
+        spin_until(connected, connect_timeout_s, 'the node graph to connect' + (
             f" and {', '.join(wait_for)} to announce every drop topic" if wait_for else ''))
         future = start.call_async(Trigger.Request())
         spin_until(future.done, 10.0, 'the plant to start')
@@ -377,6 +433,7 @@ def fly_in_process(scenario: Scenario, context, timeout_s: float = 120.0,
 
     from agas_common.qos import LATCHED, SIM_STREAM
     from agas_guidance.nodes.guidance_node import GuidanceNode
+    from agas_guidance.nodes.viz_node import VizNode
     from agas_sim.nodes.message_arrays import stamp_to_ns
     from agas_sim.nodes.compass_node import CompassNode
     from agas_sim.nodes.dynamics_node import DynamicsNode
@@ -384,6 +441,7 @@ def fly_in_process(scenario: Scenario, context, timeout_s: float = 120.0,
     from agas_sim.nodes.pma_node import PmaNode
 
     classes = {'dynamics_node': DynamicsNode, 'pma_node': PmaNode, 'gps_node': GpsNode,
+               'viz_node': VizNode,
                'compass_node': CompassNode, 'guidance_node': GuidanceNode}
     tmp = None if run_dir is not None else tempfile.TemporaryDirectory(prefix='agas-drop-')
     folder = Path(run_dir or tmp.name)
