@@ -7,6 +7,13 @@ times service round trips from a client in this process: uncached designs and ev
 requests (validation only). Then the wall time of ``agas sas design --all --json`` (15
 conditions, 2 worker processes), best of ``--repeats``. Times are wall-clock: the median
 and the range in brackets. ROS_DOMAIN_ID defaults to 97 here.
+
+Burst mode (``--burst N [--clients K] [--queue-size Q] [--time-limit S]``): ``N`` distinct
+design requests sent at once from ``K`` client nodes (round robin), to a node started with
+the given ``queue_size`` / ``time_limit_s``; reports how many were served, refused (queue
+full), cancelled (time limit) and never answered within ``--burst-wait`` seconds, and the
+answer latencies. ``--client-qos default`` uses rclpy's default service QoS on the clients
+instead of ``agas_common.qos.SERVICE_ALL_REQUESTS``.
 """
 from __future__ import annotations
 
@@ -91,6 +98,77 @@ def bench_service(agas: str) -> None:
         node.wait(timeout=30.0)
 
 
+def bench_burst(agas: str, n: int, clients: int, queue_size: int | None,
+                time_limit: float | None, client_qos: str, wait_s: float) -> dict:
+    """Send ``n`` distinct designs at once from ``clients`` client nodes; count the answers."""
+    import rclpy
+    from agas_interfaces.srv import DesignSas
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.node import Node
+    from rclpy.qos import qos_profile_services_default
+
+    from agas_common.qos import SERVICE_ALL_REQUESTS
+    cmd = [agas, 'run', 'sas_optimizer', 'sas_design_node', '--ros-args']
+    if queue_size is not None:
+        cmd += ['-p', f'queue_size:={queue_size}']
+    if time_limit is not None:
+        cmd += ['-p', f'time_limit_s:={time_limit}']
+    node = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    qos = SERVICE_ALL_REQUESTS if client_qos == 'keep-all' else qos_profile_services_default
+    rclpy.init()
+    executor = SingleThreadedExecutor()
+    nodes = [Node(f'burst_client_{k}') for k in range(clients)]
+    try:
+        services = []
+        for client_node in nodes:
+            executor.add_node(client_node)
+            services.append(client_node.create_client(DesignSas, '/sas/design',
+                                                      qos_profile=qos))
+        if not all(c.wait_for_service(timeout_sec=30.0) for c in services):
+            raise RuntimeError('sas_design_node did not come up')
+        ids = (1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 15, 16)
+        t0 = time.perf_counter()
+        sent = []
+        for i in range(n):   # distinct requests (fc, seed): none answered from the cache
+            req = DesignSas.Request(fc=ids[i % len(ids)], seed=i // len(ids))
+            sent.append(services[i % clients].call_async(req))
+        answered_at = {}
+        deadline = time.monotonic() + wait_s
+        while len(answered_at) < n and time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.05)
+            for i, f in enumerate(sent):
+                if i not in answered_at and f.done():
+                    answered_at[i] = time.perf_counter() - t0
+        results = [f.result() for f in sent if f.done()]
+        counts = {
+            'sent': n, 'clients': clients, 'answered': len(results),
+            'served': sum(r.success for r in results),
+            'refused_queue_full': sum((not r.success) and r.message.startswith('busy')
+                                      for r in results),
+            'cancelled_time_limit': sum((not r.success) and r.message.startswith('time limit')
+                                        for r in results),
+            'unanswered': n - len(results),
+        }
+        counts['failed_other'] = (counts['answered'] - counts['served']
+                                  - counts['refused_queue_full'] - counts['cancelled_time_limit'])
+        print(f'burst: {n} designs from {clients} client(s), client QoS {client_qos}, '
+              f'queue_size {queue_size if queue_size is not None else "default"}, '
+              f'time_limit_s {time_limit if time_limit is not None else "default"}')
+        for key, value in counts.items():
+            print(f'  {key:56s} {value:9d}')
+        if answered_at:
+            _row('  answer latency', list(answered_at.values()), 's')
+            print(f'  {"all answered after":56s} {max(answered_at.values()):9.2f} s')
+        return counts
+    finally:
+        executor.shutdown(timeout_sec=1.0)
+        for client_node in nodes:
+            client_node.destroy_node()
+        rclpy.try_shutdown()
+        node.send_signal(signal.SIGINT)
+        node.wait(timeout=30.0)
+
+
 def bench_cli(agas: str, repeats: int) -> None:
     times = []
     for _ in range(repeats):
@@ -106,6 +184,15 @@ def bench_cli(agas: str, repeats: int) -> None:
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--repeats', type=int, default=2, help='runs of the CLI --all')
+    parser.add_argument('--burst', type=int, metavar='N',
+                        help='only the burst: N distinct designs sent at once')
+    parser.add_argument('--clients', type=int, default=1, help='client nodes of the burst')
+    parser.add_argument('--queue-size', type=int, help="the node's queue_size parameter")
+    parser.add_argument('--time-limit', type=float, help="the node's time_limit_s parameter")
+    parser.add_argument('--client-qos', choices=('keep-all', 'default'), default='keep-all',
+                        help='service QoS of the burst clients')
+    parser.add_argument('--burst-wait', type=float, default=300.0,
+                        help='longest wait for the burst answers, s')
     args = parser.parse_args(argv)
     os.environ.setdefault('ROS_DOMAIN_ID', '97')
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
@@ -113,6 +200,10 @@ def main(argv=None) -> int:
     if agas is None:
         raise SystemExit('agas is not on PATH: run inside ros_ws/scripts/with_env.sh')
     print(f'load average {os.getloadavg()[0]:.2f} (2 cores shared with other work)')
+    if args.burst:
+        bench_burst(agas, args.burst, args.clients, args.queue_size, args.time_limit,
+                    args.client_qos, args.burst_wait)
+        return 0
     bench_service(agas)
     bench_cli(agas, args.repeats)
     return 0

@@ -6,3 +6,5 @@ sas_design_node:
     aircraft: jacc        # flight conditions the request ids refer to (packaged name or path)
     workers: 2            # design worker processes (2 cores: designs run in parallel)
     cache_size: 256       # responses kept (least recently used dropped first); 0 = no cache
+    queue_size: 64        # computations waiting beyond the running ones; more are refused (busy)
+    time_limit_s: 120.0   # a computation unfinished this long after its request is cancelled

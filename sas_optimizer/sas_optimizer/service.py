@@ -320,10 +320,19 @@ def run_request(request: DesignRequest) -> dict:
     """
     t0 = time.perf_counter()
     try:
-        result = _run(request)
-        out = result.to_dict()
+        out = _run(request).to_dict()
     except ValueError as exc:
-        out = SASResult(False, str(exc), fc=request.fc, order=request.order).to_dict()
+        return failed_result(request, str(exc), t0)
+    out.pop('starts', None)
+    out['mode'] = request.mode
+    out['compute_time_s'] = time.perf_counter() - t0
+    return out
+
+
+def failed_result(request: DesignRequest, message: str, t0: float) -> dict:
+    """A :func:`run_request` result with ``success = False`` and ``message``, begun at
+    ``time.perf_counter()`` = ``t0``."""
+    out = SASResult(False, message, fc=request.fc, order=request.order).to_dict()
     out.pop('starts', None)
     out['mode'] = request.mode
     out['compute_time_s'] = time.perf_counter() - t0

@@ -12,6 +12,16 @@ with the ``agas sas`` CLI). Services (``agas_interfaces/srv/DesignSas``):
 A malformed request is answered at once with ``success: false`` and a message naming the
 field and the allowed range; the node keeps serving.
 
+**Busy.** Both services use :data:`agas_common.qos.SERVICE_ALL_REQUESTS` (KEEP_ALL): every
+request that reaches the node is taken, however many arrive at once (with the default
+KEEP_LAST 10, 32 of 50 simultaneous requests were lost below the node, silently). The node
+bounds its own queue instead: at most ``workers + queue_size`` computations run or wait; a
+request beyond that is answered at once, ``success: false``, ``busy: ...``. A computation
+still unfinished ``time_limit_s`` after its request arrived (queue wait included) is
+cancelled in its worker (:func:`.worker.run_with_deadline`) and answered ``success: false``,
+``time limit: ...``; the worker takes the next request. Both parameters can be changed at
+run time (``ros2 param set``).
+
 **Non-blocking.** The service callbacks are coroutines (``async def``, supported by rclpy's
 executors since ros2/rclpy#166) in a :class:`~rclpy.callback_groups.ReentrantCallbackGroup`
 (the default mutually exclusive group would hold the group for the whole ``await``, see
@@ -34,6 +44,7 @@ from __future__ import annotations
 import functools
 import math
 import multiprocessing
+import time
 from collections import OrderedDict
 from concurrent.futures import ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
@@ -45,9 +56,10 @@ from rclpy.task import Future
 
 from agas_common.node_main import spin_node
 from agas_common.params import ConfigError, Param, declare_parameters
+from agas_common.qos import SERVICE_ALL_REQUESTS
 
 from .. import service
-from .worker import init_worker
+from .worker import TIMED_OUT, init_worker, run_with_deadline
 
 PARAMS = (
     Param('aircraft', 'string', 'aircraft file whose flight-condition ids the requests use: '
@@ -55,6 +67,12 @@ PARAMS = (
     Param('workers', 'integer', 'worker processes running designs in parallel', 1, 16),
     Param('cache_size', 'integer', 'responses kept, least recently used dropped first '
           '(0: no cache)', 0, 100000),
+    Param('queue_size', 'integer', 'computations waiting for a worker beyond the running '
+          'ones; a request beyond it is refused with success = false (busy)', 0, 10000,
+          read_only=False),
+    Param('time_limit_s', 'double', 'wall time from a request\'s arrival after which its '
+          'computation is cancelled and answered success = false, s (0: no limit)', 0.0,
+          86400.0, read_only=False),
 )
 
 #: Response field of each result key of :func:`sas_optimizer.service.run_request`.
@@ -103,6 +121,7 @@ class SasDesignNode(Node):
     def __init__(self, **kwargs):
         super().__init__('sas_design_node', **kwargs)
         p = declare_parameters(self, 'sas_optimizer', PARAMS)
+        self._params = p   # kept current by declare_parameters on runtime updates
         self._aircraft = p['aircraft']
         try:
             service.get_aircraft(self._aircraft)
@@ -117,9 +136,10 @@ class SasDesignNode(Node):
         self._pool = self._new_pool()
         self._wake = self.create_guard_condition(lambda: None)
         group = ReentrantCallbackGroup()
-        self.create_service(DesignSas, '/sas/design', self._on_design, callback_group=group)
+        self.create_service(DesignSas, '/sas/design', self._on_design,
+                            qos_profile=SERVICE_ALL_REQUESTS, callback_group=group)
         self.create_service(DesignSas, '/sas/evaluate', self._on_evaluate,
-                            callback_group=group)
+                            qos_profile=SERVICE_ALL_REQUESTS, callback_group=group)
         self.get_logger().info(f"serving /sas/design and /sas/evaluate for "
                                f"{service.get_aircraft(self._aircraft).name} with "
                                f"{p['workers']} worker process(es)")
@@ -134,15 +154,26 @@ class SasDesignNode(Node):
         return pool
 
     def _submit(self, req):
-        """Submit a run; a pool broken by a dead worker (whose requests were answered with
-        the error) is replaced first."""
+        """Submit a run with its deadline; a pool broken by a dead worker (whose requests
+        were answered with the error) is replaced first."""
+        limit = self._params['time_limit_s']
+        args = (run_with_deadline, req, time.monotonic() + limit if limit > 0 else None, limit)
         try:
-            return self._pool.submit(service.run_request, req)
+            return self._pool.submit(*args)
         except BrokenProcessPool:
             self.get_logger().error('a worker process died: restarting the worker pool')
             self._pool.shutdown(wait=False, cancel_futures=True)
             self._pool = self._new_pool()
-            return self._pool.submit(service.run_request, req)
+            return self._pool.submit(*args)
+
+    def _busy(self) -> str | None:
+        """Why a new computation cannot be queued now, or None."""
+        capacity = self._workers + self._params['queue_size']
+        if len(self._inflight) < capacity:
+            return None
+        return (f'busy: {len(self._inflight)} computations running or queued for '
+                f'{self._workers} worker(s) (queue_size = {self._params["queue_size"]}); '
+                f'request refused, try again later')
 
     async def _on_design(self, request, response):
         return await self._serve(request, response, evaluate=None)
@@ -165,6 +196,11 @@ class SasDesignNode(Node):
         try:
             future = self._inflight.get(req)
             if future is None:
+                busy = self._busy()
+                if busy:
+                    self.get_logger().warning(f'{req.mode} of FC {req.fc} refused: {busy}')
+                    response.success, response.message = False, busy
+                    return response
                 future = Future()
                 self._inflight[req] = future
                 self._submit(req).add_done_callback(functools.partial(self._finished, future))
@@ -175,7 +211,8 @@ class SasDesignNode(Node):
             response.success, response.message = False, f'internal error: {exc!r}'
             return response
         if self._inflight.pop(req, None) is not None:
-            self._remember(req, result)
+            if not result.get(TIMED_OUT):
+                self._remember(req, result)
             self.get_logger().info(
                 f"{req.mode} FC {req.fc} order {req.order}: "
                 f"{'PR %.3f' % result['rating'] if result['success'] else result['message']} "

@@ -27,3 +27,14 @@ LATCHED = QoSProfile(
 CLOCK = QoSProfile(
     history=HistoryPolicy.KEEP_LAST, depth=10,
     reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
+
+#: Services that must receive every request, however many arrive at once (/sas/design,
+#: /sas/evaluate): KEEP_ALL on the server's request reader and response writer. With rclpy's
+#: default service QoS (KEEP_LAST 10) 50 designs sent at once got 10 answers (in-process;
+#: 18 across processes): the executor takes one request per wait, and the reader's history of
+#: 10 overwrote the others, silently. The server bounds its own queue instead
+#: (sas_design_node's queue_size) and refuses beyond it with a message. Clients may keep
+#: rclpy's default: a KEEP_LAST 10 client delivered all 50 to a KEEP_ALL server.
+SERVICE_ALL_REQUESTS = QoSProfile(
+    history=HistoryPolicy.KEEP_ALL,
+    reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
