@@ -186,10 +186,14 @@ def _dist_kind(value) -> str:
     return 'null' if value is None else 'number'
 
 
-def _in_range(lo: float, hi: float, unit: str):
+def _in_range(lo: float, hi: float, unit: str, nullable: bool):
     """After-validator: the values of a distribution lie in [lo, hi] (its draws are clipped
-    to it); the message names the key (``.low = ...``)."""
+    to it); the message names the key (``.low = ...``). Null only where it has a meaning
+    (``nullable``: the factor's default is null)."""
     def check(spec):
+        if spec is None and not nullable:
+            raise ValueError(f"null; must be a number in [{lo:g}, {hi:g}]"
+                             f"{f' {unit}' if unit else ''} or a distribution {_DIST_FORMS}")
         for key in ('value', 'low', 'high', 'mean'):
             v = getattr(spec, key, None)
             if v is not None and not lo <= v <= hi:
@@ -213,7 +217,7 @@ def distribution(lo: float, hi: float, unit: str, default: Any, description: str
                      | Annotated[NormalDist, Tag('normal')]
                      | Annotated[BernoulliDist, Tag('bernoulli')]
                      | Annotated[SkipJsonSchema[_UnknownDist], Tag('unknown')] | null,
-                     Discriminator(_dist_kind), AfterValidator(_in_range(lo, hi, unit))]
+                     Discriminator(_dist_kind), AfterValidator(_in_range(lo, hi, unit, default is None))]
     text = f'{description}; values in [{lo:g}, {hi:g}]{unit_text}'
     return spec, Field(default, description=f'{text} [{unit}]' if unit else text,
                        validate_default=True, json_schema_extra={'unit': unit})

@@ -375,6 +375,17 @@ def _aircraft(doc: AircraftFile, label: str) -> Aircraft:
                     provenance=prov, notes=notes)
 
 
+def _read_text(path: Path, where: str) -> str:
+    """The file's UTF-8 text; unreadable (e.g. a directory) or not UTF-8: one line."""
+    try:
+        return path.read_text(encoding='utf-8')
+    except OSError as exc:
+        rule = f'cannot read ({exc.strerror or exc})'
+    except UnicodeDecodeError as exc:
+        rule = f'not UTF-8 text (byte {exc.start}: {exc.reason})'
+    raise AircraftFileError('', rule, where=f'aircraft {where}')
+
+
 def load_aircraft(source: str | Path) -> Aircraft:
     """Load and validate an aircraft file.
 
@@ -398,13 +409,13 @@ def load_aircraft(source: str | Path) -> Aircraft:
     """
     path = Path(source)
     if path.exists():
-        text, where = path.read_text(), str(path)
+        text, where = _read_text(path, str(path)), str(path)
     else:
         name = str(source) if str(source).endswith('.yaml') else f'{source}.yaml'
         res = data_path(name)
         if not res.is_file():
             raise FileNotFoundError(f'no aircraft file {source!r} (not a path, not packaged)')
-        text, where = res.read_text(), name
+        text, where = _read_text(res, name), name
     try:
         doc = yaml.load(text, Loader=_YAML_LOADER)
     except yaml.YAMLError as exc:

@@ -312,13 +312,24 @@ def validate(model: type[BaseModel], doc, error: type[Exception] = InputError,
         raise error(where + describe_error(model, first_error(exc), root)) from None
 
 
-def load_document(path: Path, what: str, error: type[Exception], parse: Callable):
-    """``parse`` the YAML document of ``path``; an unreadable file, invalid YAML or an
-    ``error`` raised by ``parse`` is one ``error`` whose message starts ``'<what> <path>: '``."""
+def read_text(path: Path, where: str, error: type[Exception] = InputError) -> str:
+    """The UTF-8 text of ``path``; an unreadable file (missing, a directory, no permission) or
+    one that is not UTF-8 is one ``error`` line starting with ``where``."""
     try:
-        doc = yaml.safe_load(Path(path).read_text(encoding='utf-8'))
+        return Path(path).read_text(encoding='utf-8')
     except OSError as exc:
-        raise error(f'{what} {path}: cannot read ({exc.strerror})') from None
+        raise error(f'{where}cannot read ({exc.strerror or exc})') from None
+    except UnicodeDecodeError as exc:
+        raise error(f'{where}not UTF-8 text (byte {exc.start}: {exc.reason})') from None
+
+
+def load_document(path: Path, what: str, error: type[Exception], parse: Callable):
+    """``parse`` the YAML document of ``path``; an unreadable file, one that is not UTF-8,
+    invalid YAML or an ``error`` raised by ``parse`` is one ``error`` whose message starts
+    ``'<what> <path>: '``."""
+    text = read_text(path, f'{what} {path}: ', error)
+    try:
+        doc = yaml.safe_load(text)
     except yaml.YAMLError as exc:
         raise error(f'{what} {path}: not valid YAML ({str(exc).splitlines()[0]})') from None
     try:

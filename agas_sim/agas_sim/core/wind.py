@@ -36,7 +36,7 @@ import numpy as np
 import yaml
 from pydantic import Field, field_validator, model_validator
 
-from .schema_tools import InputError, StrictModel, quantity, validate
+from .schema_tools import InputError, StrictModel, quantity, read_text, validate
 from .altitude_tables import AltitudeTable
 
 SCHEMA = 'agas.wind_profile/1'
@@ -197,10 +197,7 @@ def load_wind_profile(path: str | Path) -> WindProfile:
     """
     path = Path(path)
     where = f'wind profile {path}: '
-    try:
-        text = path.read_text(encoding='utf-8')
-    except OSError as exc:
-        raise InputError(f'{where}cannot read ({exc.strerror})') from None
+    text = read_text(path, where)
     if path.suffix.lower() == '.csv':
         doc = {'schema': SCHEMA, 'points': _csv_rows(text, where)}
     else:
