@@ -22,6 +22,8 @@ def resolve_executable(package: str, executable: str) -> str:
     except PackageNotFoundError:
         raise RunError(f"package '{package}' not found in the ament index "
                        f"(AMENT_PREFIX_PATH); is the workspace built and sourced?") from None
+    except ValueError as exc:    # ament_index refuses a malformed name ('x', '-a', ...)
+        raise RunError(f'package {package!r}: {exc}') from None
     libdir = os.path.join(prefix, 'lib', package)
     path = os.path.join(libdir, executable)
     if not (os.path.isfile(path) and os.access(path, os.X_OK)):
