@@ -217,7 +217,8 @@ def distribution(lo: float, hi: float, unit: str, default: Any, description: str
                      | Annotated[NormalDist, Tag('normal')]
                      | Annotated[BernoulliDist, Tag('bernoulli')]
                      | Annotated[SkipJsonSchema[_UnknownDist], Tag('unknown')] | null,
-                     Discriminator(_dist_kind), AfterValidator(_in_range(lo, hi, unit, default is None))]
+                     Discriminator(_dist_kind),
+                     AfterValidator(_in_range(lo, hi, unit, nullable=default is None))]
     text = f'{description}; values in [{lo:g}, {hi:g}]{unit_text}'
     return spec, Field(default, description=f'{text} [{unit}]' if unit else text,
                        validate_default=True, json_schema_extra={'unit': unit})
