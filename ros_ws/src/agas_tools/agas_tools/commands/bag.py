@@ -90,7 +90,8 @@ def run_info(args: argparse.Namespace) -> int:
 
 
 def run_recover(args: argparse.Namespace) -> int:
-    from ..bagfile import BagError, recover_bag
+    from ..bagfile import BagError
+    from ..bagrecover import recover_bag
     try:
         result = recover_bag(args.path, args.out)
     except BagError as exc:
