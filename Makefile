@@ -23,11 +23,12 @@ BUILD_INPUTS := $(shell find agas_sim agas_guidance sas_optimizer ros_ws/src/aga
 	   -o -name __init__.py \
 	   -o -path '*/launch/*' \) -type f 2>/dev/null)
 
-.PHONY: help setup build test demo bench lint lock clean
+.PHONY: help setup build test fuzz demo bench lint lock clean
 
 help:
 	@echo "make demo    set up, build, fly the default drop (plot in $(DEMO_OUT)/)"
 	@echo "make test    set up, build, run the tests"
+	@echo "make fuzz    the input fuzz tests, AGAS_FUZZ (default 20) times longer than in make test"
 	@echo "make bench   performance figures (bench/)"
 	@echo "make lint    ruff"
 	@echo "make lock    regenerate requirements.lock from requirements.in"
@@ -45,6 +46,13 @@ build: $(STAMP_BUILD)
 
 test: $(STAMP_BUILD)
 	$(WITH_ENV) python -m pytest $(PYTEST_ARGS)
+
+AGAS_FUZZ ?= 20
+
+fuzz: $(STAMP_BUILD)
+	AGAS_FUZZ=$(AGAS_FUZZ) AGAS_BAG_FUZZ=$(AGAS_FUZZ) $(WITH_ENV) python -m pytest \
+		tests/fuzz tests/bags/test_recovery.py --timeout=3600 --hypothesis-show-statistics \
+		$(PYTEST_ARGS)
 
 demo: $(STAMP_BUILD)
 	$(WITH_ENV) agas drop --out $(DEMO_OUT) --plot $(DEMO_OUT)/drop.png

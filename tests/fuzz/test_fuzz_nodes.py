@@ -142,7 +142,7 @@ def test_request_validation_gives_a_request_or_a_one_line_error(fields, evaluate
         req = service.parse_request(fields, evaluate=evaluate)
     except service.RequestError as exc:
         one_line(str(exc))
-        assert str(exc).startswith(f'{exc.field} ') or not exc.field, str(exc)
+        assert str(exc).startswith((f'{exc.field} = ', f'{exc.field}: ')), str(exc)
         event('refused')
         return
     assert isinstance(req, service.DesignRequest)

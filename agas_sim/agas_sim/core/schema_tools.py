@@ -34,8 +34,18 @@ __all__ = ['InputError', 'ParamsModel', 'StrictModel', 'allowed_text', 'check_va
            'describe_error', 'first_error', 'json_schema_text', 'load_document', 'param_spec',
            'quantity', 'validate']
 
+#: Line breaks (``str.splitlines``'s) escaped in error messages, which are one line.
+_LINE_BREAKS = str.maketrans({c: repr(c)[1:-1] for c in '\n\r\v\f\x1c\x1d\x1e\x85\u2028\u2029'})
+
+
 class InputError(ValueError):
-    """Bad input: one line naming the dotted field, the value given and what is allowed."""
+    """Bad input: one line naming the dotted field, the value given and what is allowed.
+
+    The message stays one line whatever the input: a line break in it (a key or file name
+    that holds one) is written escaped, ``\\n``."""
+
+    def __init__(self, message: str = ''):
+        super().__init__(str(message).translate(_LINE_BREAKS))
 
 
 def _plain(value):

@@ -39,8 +39,16 @@ DEFAULT_OFFER = Qos(QosHistory.KEEP_LAST, 0, QosReliability.RELIABLE, QosDurabil
 
 
 
+#: Line breaks (``str.splitlines``'s) escaped in error messages, which are one line.
+_LINE_BREAKS = str.maketrans({c: repr(c)[1:-1] for c in '\n\r\v\f\x1c\x1d\x1e\x85\u2028\u2029'})
+
+
 class BagError(ValueError):
-    """A bag cannot be written or read; the message names the path and the reason."""
+    """A bag cannot be written or read; the message names the path and the reason, on one
+    line whatever the path holds (a line break in it is written escaped, ``\\n``)."""
+
+    def __init__(self, message: str = ''):
+        super().__init__(str(message).translate(_LINE_BREAKS))
 
 
 

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 
 from ..cli import EXIT_OK, CliError, print_json
@@ -60,6 +61,8 @@ def run(args: argparse.Namespace) -> int:
     from agas_guidance.scenario import ScenarioError, load_scenario
 
     from ..drop_launcher import DropFailed, fly_core, fly_graph
+    if not 0.0 < args.timeout < math.inf:       # NaN too: a flight that could never time out
+        raise CliError(f'--timeout {args.timeout:g}: must be a number of seconds > 0')
     try:
         scenario = load_scenario(args.scenario or default_scenario(), seed=args.seed)
     except ScenarioError as exc:
