@@ -54,6 +54,11 @@ def _show(value: Any) -> str:
     return repr(value)
 
 
+#: Line breaks (``str.splitlines``'s) escaped in error messages (sas_optimizer imports no
+#: airdrop package, so not ``agas_sim.core.schema_tools.one_line``).
+_LINE_BREAKS = str.maketrans({c: repr(c)[1:-1] for c in '\n\r\v\f\x1c\x1d\x1e\x85\u2028\u2029'})
+
+
 class SchemaError(ValueError):
     """An input outside its schema: ``<where>: <field> = <value>: <rule>`` on one line.
 
@@ -74,7 +79,8 @@ class SchemaError(ValueError):
         self.field, self.rule, self.where = field, rule, where
         self._value = value
         head = field if value is _NO_VALUE or not field else f'{field} = {_show(value)}'
-        super().__init__(': '.join(p for p in (where, head, rule) if p))
+        # one line whatever the input holds: a line break (in a key, a path) written escaped
+        super().__init__(': '.join(p for p in (where, head, rule) if p).translate(_LINE_BREAKS))
 
     @property
     def value(self) -> Any:

@@ -178,11 +178,12 @@ def test_random_command_lines_give_a_clear_error_or_a_result(sandbox, capsys, ar
     from agas_tools.cli import main
     if '--help' in argv or '-h' in argv:
         argv = [a for a in argv if a not in ('--help', '-h')]
+    parsed = True
     try:
         code = main(argv)
         outcome = f'exit {code}'
-    except SystemExit as exc:            # argparse: usage errors (2)
-        code = exc.code
+    except SystemExit as exc:            # argparse: --help (0) or usage errors (2)
+        code, parsed = exc.code, False
         outcome = f'argparse exit {code}'
     except Reached as exc:
         code, outcome = 0, f'reached {exc}'
@@ -192,7 +193,8 @@ def test_random_command_lines_give_a_clear_error_or_a_result(sandbox, capsys, ar
     out, err = capsys.readouterr()
     assert code in (0, 1, 2), (argv, code, err)
     assert 'Traceback' not in err and 'Traceback' not in out, (argv, err)
-    if code == 2:
-        last = err.strip().split('\n')[-1] if err.strip() else ''
-        assert ': error: ' in last or last.startswith('error: '), (argv, err)
+    if code == 2 and parsed:             # ours: exactly one line
+        assert err.count('\n') == 1 and ('error: ' in err), (argv, err)
+    elif code == 2:                      # argparse's usage and error lines (argv as given)
+        assert err.startswith('usage: ') and ': error: ' in err, (argv, err)
     event(f'{" ".join(argv[:2])[:20]}: {outcome}')

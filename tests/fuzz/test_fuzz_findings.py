@@ -45,6 +45,13 @@ def test_a_line_break_in_a_key_or_a_path_stays_one_line(tmp_path, capsys):
     assert code == 2 and "unknown field 'a\\nb'; allowed: " in err
     code, err = _agas(['bag', 'info', 'no\nbag'], capsys)
     assert code == 2 and err == "agas bag: error: bag 'no\\nbag' does not exist"
+    code, err = _agas(['run', 'a\nb', 'x'], capsys)             # any CliError
+    assert code == 2 and err.startswith("agas run: error: package 'a\\nb'")
+    from sas_optimizer.aircraft import AircraftFileError, load_aircraft
+    (tmp_path / 'a.yaml').write_text('schema: sas_optimizer/aircraft/1\n"x\\ny": 1\n')
+    with pytest.raises(AircraftFileError) as exc:
+        load_aircraft(tmp_path / 'a.yaml')
+    assert '\n' not in str(exc.value) and 'x\\ny' in str(exc.value)
 
 
 @pytest.mark.parametrize('timeout', ['nan', '-1', '0', 'inf'])

@@ -45,7 +45,12 @@ class InputError(ValueError):
     that holds one) is written escaped, ``\\n``."""
 
     def __init__(self, message: str = ''):
-        super().__init__(str(message).translate(_LINE_BREAKS))
+        super().__init__(one_line(message))
+
+
+def one_line(text) -> str:
+    """``text`` with its line breaks escaped (``\\n``): an error message stays one line."""
+    return str(text).translate(_LINE_BREAKS)
 
 
 def _plain(value):

@@ -45,7 +45,8 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return args.func(args)
     except CliError as exc:
-        sys.stderr.write(f'agas {args.command}: error: {exc}\n')
+        from agas_sim.core.schema_tools import one_line   # an argument may hold a line break
+        sys.stderr.write(f'agas {args.command}: error: {one_line(exc)}\n')
         return EXIT_USAGE
     except KeyboardInterrupt:
         return 130
