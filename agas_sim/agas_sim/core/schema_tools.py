@@ -34,8 +34,23 @@ __all__ = ['InputError', 'ParamsModel', 'StrictModel', 'allowed_text', 'check_va
            'describe_error', 'first_error', 'json_schema_text', 'load_document', 'param_spec',
            'quantity', 'validate']
 
+#: Line breaks (``str.splitlines``'s) escaped in error messages, which are one line.
+_LINE_BREAKS = str.maketrans({c: repr(c)[1:-1] for c in '\n\r\v\f\x1c\x1d\x1e\x85\u2028\u2029'})
+
+
 class InputError(ValueError):
-    """Bad input: one line naming the dotted field, the value given and what is allowed."""
+    """Bad input: one line naming the dotted field, the value given and what is allowed.
+
+    The message stays one line whatever the input: a line break in it (a key or file name
+    that holds one) is written escaped, ``\\n``."""
+
+    def __init__(self, message: str = ''):
+        super().__init__(one_line(message))
+
+
+def one_line(text) -> str:
+    """``text`` with its line breaks escaped (``\\n``): an error message stays one line."""
+    return str(text).translate(_LINE_BREAKS)
 
 
 def _plain(value):
@@ -312,13 +327,24 @@ def validate(model: type[BaseModel], doc, error: type[Exception] = InputError,
         raise error(where + describe_error(model, first_error(exc), root)) from None
 
 
-def load_document(path: Path, what: str, error: type[Exception], parse: Callable):
-    """``parse`` the YAML document of ``path``; an unreadable file, invalid YAML or an
-    ``error`` raised by ``parse`` is one ``error`` whose message starts ``'<what> <path>: '``."""
+def read_text(path: Path, where: str, error: type[Exception] = InputError) -> str:
+    """The UTF-8 text of ``path``; an unreadable file (missing, a directory, no permission) or
+    one that is not UTF-8 is one ``error`` line starting with ``where``."""
     try:
-        doc = yaml.safe_load(Path(path).read_text(encoding='utf-8'))
+        return Path(path).read_text(encoding='utf-8')
     except OSError as exc:
-        raise error(f'{what} {path}: cannot read ({exc.strerror})') from None
+        raise error(f'{where}cannot read ({exc.strerror or exc})') from None
+    except UnicodeDecodeError as exc:
+        raise error(f'{where}not UTF-8 text (byte {exc.start}: {exc.reason})') from None
+
+
+def load_document(path: Path, what: str, error: type[Exception], parse: Callable):
+    """``parse`` the YAML document of ``path``; an unreadable file, one that is not UTF-8,
+    invalid YAML or an ``error`` raised by ``parse`` is one ``error`` whose message starts
+    ``'<what> <path>: '``."""
+    text = read_text(path, f'{what} {path}: ', error)
+    try:
+        doc = yaml.safe_load(text)
     except yaml.YAMLError as exc:
         raise error(f'{what} {path}: not valid YAML ({str(exc).splitlines()[0]})') from None
     try:
