@@ -42,6 +42,7 @@ def _stubs(monkeypatch):
     import agas_guidance.montecarlo
     import agas_tools.commands.sas
     import agas_tools.drop_launcher
+    import agas_tools.graph
     import agas_tools.replay
 
     def fly_graph(scenario, run_dir=None, timeout_s=600.0, **kwargs):
@@ -73,6 +74,9 @@ def _stubs(monkeypatch):
     def replay_guidance(bag, scenario, context):
         raise Reached('replay_guidance')
 
+    def launch(graph, action):               # a launch file that parsed: no node is started
+        raise Reached('launch')
+
     def execv(path, argv):
         assert os.path.isfile(path)
         raise Reached('execv')
@@ -86,6 +90,7 @@ def _stubs(monkeypatch):
                             lambda args, verb=verb: (_ for _ in ()).throw(Reached(verb)))
     monkeypatch.setattr(agas_common.node_main, 'spin_node', spin_node)
     monkeypatch.setattr(agas_tools.replay, 'replay_guidance', replay_guidance)
+    monkeypatch.setattr(agas_tools.graph.NodeGraph, 'launch', launch)
     monkeypatch.setattr(os, 'execv', execv)
 
 

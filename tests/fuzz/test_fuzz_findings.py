@@ -37,6 +37,19 @@ def test_a_malformed_package_name_for_agas_run_is_one_line(capsys):
     assert code == 2 and err == "agas run: error: package 'x': 'x' is not a valid package name"
 
 
+def test_a_malformed_package_name_for_agas_launch_is_one_line(capsys):
+    """Was: ValueError traceback from ament_index (found by the command-line fuzz)."""
+    code, err = _agas(['launch', '1 2 3', 'drop.launch.yaml'], capsys)
+    assert code == 2 and err == ("agas launch: error: package '1 2 3': '1 2 3' is not a valid "
+                                 "package name")
+
+
+def test_a_launch_file_name_is_a_name_not_a_pattern(capsys):
+    """A glob in FILE is not expanded (ros2 launch looks the file up by name)."""
+    code, err = _agas(['launch', 'agas_bringup', '*.yaml'], capsys)
+    assert code == 2 and "no file '*.yaml' in package 'agas_bringup'" in err
+
+
 def test_a_line_break_in_a_key_or_a_path_stays_one_line(tmp_path, capsys):
     """Was: an unknown YAML key or a bag path holding a newline split the error in two."""
     (tmp_path / 's.yaml').write_text('schema: agas.scenario/1\nname: x\n"a\\nb": 1\n')

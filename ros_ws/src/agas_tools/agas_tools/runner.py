@@ -8,22 +8,33 @@ from __future__ import annotations
 
 import os
 
-from ament_index_python.packages import PackageNotFoundError, get_package_prefix
+from ament_index_python.packages import (PackageNotFoundError, get_package_prefix,
+                                         get_package_share_directory)
 
 
 class RunError(Exception):
     """Package or executable not found; the message says which and what exists."""
 
 
-def resolve_executable(package: str, executable: str) -> str:
-    """Return the path of ``executable`` of ``package`` (``<prefix>/lib/<package>/<exe>``)."""
+def _package_dir(lookup, package: str) -> str:
+    """``lookup(package)`` (an ament index query) with its failures as one-line RunErrors."""
     try:
-        prefix = get_package_prefix(package)
+        return lookup(package)
     except PackageNotFoundError:
         raise RunError(f"package '{package}' not found in the ament index "
                        f"(AMENT_PREFIX_PATH); is the workspace built and sourced?") from None
-    except ValueError as exc:    # ament_index refuses a malformed name ('x', '-a', ...)
+    except ValueError as exc:    # ament_index refuses a malformed name ('x', '-a', '1 2', ...)
         raise RunError(f'package {package!r}: {exc}') from None
+
+
+def package_share(package: str) -> str:
+    """The share directory of ``package`` (where its launch and config files are installed)."""
+    return _package_dir(get_package_share_directory, package)
+
+
+def resolve_executable(package: str, executable: str) -> str:
+    """Return the path of ``executable`` of ``package`` (``<prefix>/lib/<package>/<exe>``)."""
+    prefix = _package_dir(get_package_prefix, package)
     libdir = os.path.join(prefix, 'lib', package)
     path = os.path.join(libdir, executable)
     if not (os.path.isfile(path) and os.access(path, os.X_OK)):

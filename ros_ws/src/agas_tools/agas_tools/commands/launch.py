@@ -33,13 +33,13 @@ def launch_path(package: str, rest: list[str]) -> tuple[Path, list[str]]:
         return Path(package), rest
     if not rest or ':=' in rest[0]:
         raise CliError(f"'{package}' is not a launch file; give PKG FILE or a path")
-    from ament_index_python.packages import PackageNotFoundError, get_package_share_directory
+    from ..runner import RunError, package_share
     try:
-        share = Path(get_package_share_directory(package))
-    except PackageNotFoundError:
-        raise CliError(f"package '{package}' not found in the ament index "
-                       '(AMENT_PREFIX_PATH); is the workspace built?') from None
-    found = sorted(share.rglob(rest[0]))
+        share = Path(package_share(package))
+    except RunError as exc:
+        raise CliError(str(exc)) from None
+    # by name, as ros2 launch finds it (FILE is a name, not a glob pattern)
+    found = sorted(f for f in share.rglob('*') if f.name == rest[0] and f.is_file())
     if len(found) != 1:
         have = sorted(f.name for f in share.rglob('*.launch.*'))
         raise CliError(f"{'no' if not found else 'more than one'} file '{rest[0]}' in package "
