@@ -70,7 +70,10 @@ def no_leaked_threads():
     """Fail a test that leaves a live thread behind (a hung spin thread hangs the run)."""
     before = set(threading.enumerate())
     yield
-    leaked = [t for t in threading.enumerate() if t not in before and t.is_alive()]
+    # distributed keeps one offload thread pool for the life of the process, started with its
+    # first client: not a leak.
+    leaked = [t for t in threading.enumerate() if t not in before and t.is_alive()
+              and not t.name.startswith('Dask-Offload')]
     for t in leaked:
         t.join(timeout=2.0)
     assert not [t.name for t in leaked if t.is_alive()], 'test leaked threads'

@@ -62,8 +62,30 @@ def test_out_dir_has_json_csv_plot_config_and_exported_drops(agas, tmp_path):
         assert (out / 'drops' / f'drop_{i:05d}' / 'scenario.yaml').is_file()
 
 
+def test_a_local_dask_cluster_gives_the_pool_summary(agas, tmp_path):
+    config = short_config(tmp_path)
+    common = ('montecarlo', '--config', config, '--runs', '8', '--seed', '4', '--json')
+    pool, dask = parse_json(agas(*common)), parse_json(agas(*common, '--scheduler', 'local:2'))
+    assert dask['workers'] == 2
+    for key in ('wall_s', 'workers', 'drops_per_s'):
+        pool.pop(key), dask.pop(key)
+    assert pool == dask
+
+
+def test_an_unreachable_scheduler_exits_2_with_one_line(agas, monkeypatch):
+    monkeypatch.setenv('DASK_DISTRIBUTED__COMM__TIMEOUTS__CONNECT', '1s')
+    proc = agas('montecarlo', '--scheduler', 'tcp://127.0.0.1:9', '--runs', '2', timeout=60.0)
+    assert proc.returncode == 2 and proc.stdout == ''
+    assert proc.stderr.strip() == ("agas montecarlo: error: scheduler = 'tcp://127.0.0.1:9': no "
+                                   'Dask scheduler answers within 1s (Timed out trying to '
+                                   'connect to tcp://127.0.0.1:9 after 1 s)')
+
+
 @pytest.mark.parametrize('args, message', [
     (['--runs', '0'], 'runs = 0: must be an integer in [1, 1000000]'),
+    (['--scheduler', 'local:0'], "scheduler = 'local:0': must be local, local:N (N workers, "
+                                 '1-256) or tcp://HOST:PORT'),
+    (['--chunk-size', '0'], '--chunk-size = 0; allowed: an integer >= 1'),
     (['--runs', '-3'], 'runs = -3: must be an integer'),
     (['--workers', '0'], '--workers = 0; allowed: an integer >= 1'),
     (['--export', '3'], '--export needs --out DIR'),

@@ -2,7 +2,8 @@
 
 Modules: :mod:`.config` (the validated config, its distributions, freezing a factor),
 :mod:`.wind_pairs` (the synthetic forecast / actual winds), :mod:`.drops` (seeds, sampling,
-drops as scenario files), :mod:`.runner` (chunks of the batch engine, the process pool),
+drops as scenario files), :mod:`.runner` (chunks of the batch engine, the process pool), :mod:`.dask_backend`
+(the same chunks on a Dask cluster),
 :mod:`.statistics` (statistics, sensitivity, summary, CSV, sample tracks), :mod:`.plots`.
 The names below are the public API.
 
@@ -53,7 +54,8 @@ from .config import (DRAWS, FACTORS, FROZEN, SCHEMA, WIND_FIELDS, Distribution,
                      MonteCarloConfig, MonteCarloError, config_from_dict, constant,
                      default_config_path, distribution_of, freeze, load_config)
 from .drops import VALUE_COLUMNS, McDrop, drop_seed, sample_drops, scenario_document, write_drop
-from .runner import MAX_CHUNK, MonteCarloResult, chunks_of, run_montecarlo
+from .dask_backend import parse_scheduler
+from .runner import MAX_CHUNK, MonteCarloResult, chunks_of, run_chunk, run_montecarlo
 from .statistics import (CSV_COLUMNS, FT_M, miss_statistics, one_at_a_time, sample_tracks,
                          sensitivity, summarize, write_csv)
 from .wind_pairs import wind_pair
@@ -62,6 +64,6 @@ __all__ = ['CSV_COLUMNS', 'DRAWS', 'FACTORS', 'FROZEN', 'FT_M', 'MAX_CHUNK', 'SC
            'VALUE_COLUMNS', 'WIND_FIELDS', 'Distribution', 'McDrop', 'MonteCarloConfig',
            'MonteCarloError', 'MonteCarloResult', 'chunks_of', 'config_from_dict', 'constant',
            'default_config_path', 'distribution_of', 'drop_seed', 'freeze', 'load_config',
-           'miss_statistics', 'one_at_a_time', 'run_montecarlo', 'sample_drops',
-           'sample_tracks', 'scenario_document', 'sensitivity', 'summarize', 'wind_pair',
-           'write_csv', 'write_drop']
+           'miss_statistics', 'one_at_a_time', 'parse_scheduler', 'run_chunk',
+           'run_montecarlo', 'sample_drops', 'sample_tracks', 'scenario_document',
+           'sensitivity', 'summarize', 'wind_pair', 'write_csv', 'write_drop']

@@ -1,14 +1,17 @@
-"""Flying a study: chunks of the batch engine in this process and a process pool.
+"""Flying a study: chunks of the batch engine in this process, a process pool or a Dask cluster.
 
-The results do not depend on the number of workers nor on the chunking: every drop is fixed by
-its own seed (:mod:`agas_guidance.montecarlo.drops`).
+The results do not depend on the backend, the number of workers nor on the chunking: every
+drop is fixed by its own seed (:mod:`agas_guidance.montecarlo.drops`). Chunks are handed to
+the caller as they finish (in any order); :func:`run_montecarlo` merges them in memory or
+streams them into a :class:`~agas_guidance.montecarlo.store.StudyStore`.
 """
 from __future__ import annotations
 
 import multiprocessing
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from contextlib import closing
 from dataclasses import dataclass
 
 import numpy as np
@@ -42,12 +45,16 @@ class MonteCarloResult:
         return self.miss_m.shape[0]
 
 
-def _run_chunk(config: MonteCarloConfig, indices: Sequence[int],
-               progress: Callable[[int], None] | None = None) -> dict:
+def run_chunk(config: MonteCarloConfig, indices: Sequence[int],
+              progress: Callable[[int], None] | None = None) -> dict:
+    """Fly drops ``indices`` of the config in one call of the batch engine: a mapping of
+    per-drop arrays (``indices``, ``seeds``, ``values``, ``forecast_error_mps``,
+    ``impact_enu_m``, ``miss_m``, ``control_inputs``, ``flight_time_s``). The task every
+    backend runs."""
     drops = sample_drops(config, indices)
     r = run_drops([d.scenario for d in drops], progress=progress)
-    return {'indices': np.asarray(indices), 'seeds': np.array([d.scenario.seed for d in drops],
-                                                              dtype=np.uint64),
+    return {'indices': np.asarray(indices, dtype=np.int64),
+            'seeds': np.array([d.scenario.seed for d in drops], dtype=np.uint64),
             'values': {c: np.array([d.values[c] for d in drops]) for c in VALUE_COLUMNS},
             'forecast_error_mps': np.array([d.forecast_error_mps for d in drops]),
             'impact_enu_m': r.impact_enu_m, 'miss_m': r.miss_m,
@@ -65,7 +72,7 @@ def _init_worker(queue) -> None:
 def _worker_chunk(config: MonteCarloConfig, indices: Sequence[int], chunk: int) -> dict:
     queue = _progress_queue
     report = None if queue is None else (lambda landed: queue.put((chunk, landed)))
-    return _run_chunk(config, indices, report)
+    return run_chunk(config, indices, report)
 
 
 #: Share of the drops the main process flies itself when every process gets one chunk, in
@@ -75,14 +82,16 @@ def _worker_chunk(config: MonteCarloConfig, indices: Sequence[int], chunk: int) 
 MAIN_SHARE = 2.0
 
 
-def chunks_of(runs: int, workers: int, chunk_size: int | None = None) -> list[range]:
+def chunks_of(runs: int, workers: int, chunk_size: int | None = None,
+              main_share: bool = True) -> list[range]:
     """Index ranges flown together, ``chunk_size`` drops each. Default: with one worker,
     chunks of at most :data:`MAX_CHUNK`; with more, one chunk per process if that keeps
     them within :data:`MAX_CHUNK` (the first, flown by the main process, :data:`MAIN_SHARE`
-    times the others), else equal chunks of at most :data:`MAX_CHUNK`."""
+    times the others; equal ones without ``main_share``), else equal chunks of at most
+    :data:`MAX_CHUNK`, a multiple of ``workers`` of them."""
     if chunk_size is None:
         count = -(-runs // MAX_CHUNK)
-        if workers > 1 and count <= workers:
+        if workers > 1 and count <= workers and main_share:
             first = min(runs, MAX_CHUNK, round(runs * MAIN_SHARE / (workers - 1 + MAIN_SHARE)))
             rest = np.array_split(np.arange(first, runs), workers - 1)
             return [range(0, first)] + [range(int(r[0]), int(r[-1]) + 1) for r in rest
@@ -94,80 +103,159 @@ def chunks_of(runs: int, workers: int, chunk_size: int | None = None) -> list[ra
     return [range(a, min(a + chunk_size, runs)) for a in range(0, runs, chunk_size)]
 
 
+def _parts_of(indices: np.ndarray, workers: int, chunk_size: int | None,
+              main_share: bool) -> list[np.ndarray]:
+    """:func:`chunks_of` over the drops still to fly (``indices``, sorted), each chunk split
+    where the indices jump, so that every chunk is a contiguous range of drops."""
+    parts = []
+    for r in chunks_of(indices.size, workers, chunk_size, main_share):
+        block = indices[r.start:r.stop]
+        parts += np.split(block, np.flatnonzero(np.diff(block) != 1) + 1)
+    return parts
+
+
+class _Progress:
+    """Drops landed per chunk -> the caller's progress callback (the total, when it grows)."""
+
+    def __init__(self, callback: Callable[[int], None] | None, already: int):
+        self.callback, self.already, self.landed, self.last = callback, already, {}, -1
+
+    def __call__(self, chunk: int, count: int) -> None:
+        self.landed[chunk] = max(self.landed.get(chunk, 0), count)
+        total = self.already + sum(self.landed.values())
+        if self.callback is not None and total > self.last:
+            self.last = total
+            self.callback(total)
+
+
 def run_montecarlo(config: MonteCarloConfig, workers: int = 1, chunk_size: int | None = None,
-                   progress: Callable[[int], None] | None = None) -> MonteCarloResult:
+                   progress: Callable[[int], None] | None = None, scheduler: str | None = None,
+                   store=None) -> MonteCarloResult:
     """Fly the config's drops in chunks of the batch engine (module docstring).
 
     Parameters
     ----------
     workers : int
-        Processes flying chunks at once: this one and ``workers - 1`` processes of a pool
-        started with the 'spawn' method. This process flies the first chunk, then any chunk
-        no pool process has started yet. The results do not depend on ``workers`` nor on
-        ``chunk_size`` (:func:`chunks_of`).
+        Without ``scheduler``: processes flying chunks at once, this one and ``workers - 1``
+        processes of a pool started with the 'spawn' method. This process flies the first
+        chunk, then any chunk no pool process has started yet. Ignored with a scheduler.
+    chunk_size : int, optional
+        Drops per chunk (default: :func:`chunks_of`). The results do not depend on it, nor
+        on ``workers`` or ``scheduler``.
     progress : callable, optional
-        Called with the number of drops landed so far, whenever it grows.
+        Called with the number of drops landed so far (those already in ``store``
+        included), whenever it grows.
+    scheduler : str, optional
+        A Dask backend (:func:`agas_guidance.montecarlo.dask_backend.parse_scheduler`):
+        ``'local'`` or ``'local:N'`` (a ``LocalCluster`` of N worker processes) or the
+        address of a running scheduler, ``'tcp://HOST:PORT'``.
+    store : StudyStore, optional
+        Stream every chunk into this store as it finishes, fly only the drops not in it yet,
+        and return the result read back from its file.
     """
     if isinstance(workers, bool) or not isinstance(workers, int) or not 1 <= workers <= 256:
         raise ValueError(f'workers = {workers!r}; allowed: an integer in [1, 256]')
     t0 = time.perf_counter()
-    parts = chunks_of(config.runs, workers, chunk_size)
-    if workers == 1 or len(parts) == 1:
-        outputs, done = [], 0
-        for part in parts:
-            report = None if progress is None else (lambda landed, d=done: progress(d + landed))
-            outputs.append(_run_chunk(config, part, report))
-            done += len(part)
-    else:
-        outputs = _run_shared(config, parts, workers, progress)
+    todo = np.arange(config.runs, dtype=np.int64)
+    if store is not None:
+        todo = np.setdiff1d(todo, store.written_indices(), assume_unique=True)
+    outputs: list[dict] = []
+    report = _Progress(progress, config.runs - todo.size)
+    if todo.size:
+        if scheduler is not None:
+            from .dask_backend import DaskBackend
+            backend = DaskBackend(scheduler)
+        else:
+            backend = PoolBackend(workers)
+        with backend:
+            workers = backend.workers
+            parts = _parts_of(todo, backend.workers, chunk_size, backend.main_share)
+            with closing(backend.fly(config, parts, report)) as flights:
+                for c, out in flights:
+                    report(c, len(parts[c]))
+                    if store is None:
+                        outputs.append(out)
+                    else:
+                        store.write(out)
+    if store is not None:
+        result = store.finish()
+        result.wall_s, result.workers = time.perf_counter() - t0, workers
+        return result
+    return _merge(config, outputs, time.perf_counter() - t0, workers)
+
+
+def _merge(config: MonteCarloConfig, outputs: list[dict], wall_s: float,
+           workers: int) -> MonteCarloResult:
     merged = {k: np.concatenate([o[k] for o in outputs]) for k in outputs[0] if k != 'values'}
     order = np.argsort(merged['indices'], kind='stable')
     values = {c: np.concatenate([o['values'][c] for o in outputs])[order] for c in VALUE_COLUMNS}
     return MonteCarloResult(config, merged['seeds'][order], values,
                             merged['forecast_error_mps'][order], merged['impact_enu_m'][order],
                             merged['miss_m'][order], merged['control_inputs'][order],
-                            merged['flight_time_s'][order], time.perf_counter() - t0, workers)
+                            merged['flight_time_s'][order], wall_s, workers)
 
 
-def _run_shared(config, parts, workers, progress) -> list[dict]:
+class PoolBackend:
+    """This process and ``workers - 1`` processes of a local pool ('spawn')."""
+
+    main_share = True
+
+    def __init__(self, workers: int):
+        self.workers = workers
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc) -> None:
+        return None
+
+    def fly(self, config: MonteCarloConfig, parts: list[np.ndarray],
+            report: _Progress) -> Iterator[tuple[int, dict]]:
+        """(chunk number, output) of every chunk, as they finish."""
+        if self.workers == 1 or len(parts) == 1:
+            for c, part in enumerate(parts):
+                yield c, run_chunk(config, part, lambda n, c=c: report(c, n))
+            return
+        yield from _fly_shared(config, parts, self.workers, report)
+
+
+def _fly_shared(config, parts, workers, report) -> Iterator[tuple[int, dict]]:
     """Chunk 0 here, the others in a pool of ``workers - 1`` processes; chunks the pool has
     not started when this process is free are cancelled there and flown here."""
     ctx = multiprocessing.get_context('spawn')
-    queue = ctx.SimpleQueue() if progress is not None else None
-    landed = [0] * len(parts)
-    outputs: dict[int, dict] = {}
+    queue = ctx.SimpleQueue()
 
-    def report(chunk: int, count: int | None = None) -> None:
-        if progress is None:
-            return
-        if count is not None:
-            landed[chunk] = count
+    def drain() -> None:
         while not queue.empty():
-            c, n = queue.get()
-            landed[c] = max(landed[c], n)
-        progress(sum(landed))
+            report(*queue.get())
 
-    def fly_here(c: int) -> None:
-        outputs[c] = _run_chunk(config, parts[c], lambda n: report(c, n))
-        report(c, len(parts[c]))
+    def fly_here(c: int) -> dict:
+        def here(n: int) -> None:
+            drain()
+            report(c, n)
+        return run_chunk(config, parts[c], here)
 
+    before = set(multiprocessing.active_children())
     pool = ProcessPoolExecutor(max_workers=workers - 1, mp_context=ctx,
                                initializer=_init_worker, initargs=(queue,))
     try:
-        futures = {c: pool.submit(_worker_chunk, config, list(parts[c]), c)
+        futures = {c: pool.submit(_worker_chunk, config, parts[c], c)
                    for c in range(1, len(parts))}
-        fly_here(0)
+        yield 0, fly_here(0)
         for c, f in futures.items():
             if f.cancel():                                  # not started: fly it here
-                fly_here(c)
+                yield c, fly_here(c)
         pending = {f: c for c, f in futures.items() if not f.cancelled()}
         while pending:
             finished, _ = wait(pending, timeout=0.1, return_when=FIRST_COMPLETED)
+            drain()
             for f in finished:
-                c = pending.pop(f)
-                outputs[c] = f.result()
-                report(c, len(parts[c]))
-            report(0)
+                yield pending.pop(f), f.result()
+    except BaseException:
+        # Interrupted (SIGINT) or failed: stop the pool processes now rather than wait for
+        # the chunks they are flying; whatever was handed out before is kept by the caller.
+        for proc in set(multiprocessing.active_children()) - before:
+            proc.terminate()
+        raise
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
-    return [outputs[c] for c in range(len(parts))]

@@ -23,6 +23,14 @@ def add_parser(sub) -> None:
     p.add_argument('--seed', type=int, metavar='N', help="root seed (default: the config's)")
     p.add_argument('--workers', type=int, default=1, metavar='N',
                    help='processes flying drops at once (default 1)')
+    p.add_argument('--scheduler', metavar='SPEC',
+                   help='fly the chunks on Dask instead of the local process pool: local[:N] '
+                        '(a LocalCluster of N worker processes, N default: the cores) or '
+                        'tcp://HOST:PORT (a running dask scheduler)')
+    p.add_argument('--chunk-size', type=int, metavar='N',
+                   help='drops per chunk of the batch engine (default: split the runs evenly '
+                        'over the workers, at most 600 a chunk); the results do not depend '
+                        'on it')
     p.add_argument('--navigation', choices=('raw', 'kalman'),
                    help="override the config's navigation mode")
     p.add_argument('--freeze', action='store_true',
@@ -42,9 +50,13 @@ def run(args: argparse.Namespace) -> int:
 
     if args.workers < 1:
         raise CliError(f'--workers = {args.workers}; allowed: an integer >= 1')
+    if args.chunk_size is not None and args.chunk_size < 1:
+        raise CliError(f'--chunk-size = {args.chunk_size}; allowed: an integer >= 1')
     if args.export and not args.out:
         raise CliError('--export needs --out DIR (where to write the scenario files)')
     try:
+        if args.scheduler is not None:
+            mc.parse_scheduler(args.scheduler)
         config = mc.load_config(args.config or mc.default_config_path())
         if args.runs is not None or args.seed is not None or args.navigation is not None:
             config = mc.config_from_dict(config.to_doc(), runs=args.runs, seed=args.seed,
@@ -57,9 +69,12 @@ def run(args: argparse.Namespace) -> int:
 
     bar = _progress_bar(config.runs, quiet=args.json)
     try:
-        result = mc.run_montecarlo(config, workers=args.workers,
-                                   progress=None if bar is None else _updater(bar))
+        result = mc.run_montecarlo(config, workers=args.workers, chunk_size=args.chunk_size,
+                                   progress=None if bar is None else _updater(bar),
+                                   scheduler=args.scheduler)
         oat = mc.one_at_a_time(config, args.workers, result) if args.freeze else None
+    except mc.MonteCarloError as exc:
+        raise CliError(str(exc)) from None
     finally:
         if bar is not None:
             bar.close()
