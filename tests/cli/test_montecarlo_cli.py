@@ -128,3 +128,66 @@ def test_a_batch_drop_equals_the_same_drop_through_the_node_graph(agas, tmp_path
     gap = np.subtract(graph['impact_enu_m'][:2], core.impact_enu_m[i, :2])
     assert np.linalg.norm(gap) < 1.0
     assert graph['control_inputs'] == core.control_inputs[i]
+
+
+def read_rows(path):
+    import pyarrow.parquet as pq
+    return pq.read_table(path)
+
+
+def test_an_interrupted_study_resumes_to_the_uninterrupted_file(agas, tmp_path):
+    """SIGINT in the middle of a study, then --resume: drops.parquet equals the uninterrupted
+    run's row for row (and its metadata), and the drops already written were not re-flown."""
+    import shutil
+    import signal
+    import subprocess
+    import time
+    config = short_config(tmp_path)
+    common = ('montecarlo', '--config', config, '--runs', '30', '--seed', '3',
+              '--chunk-size', '2', '--json')
+    whole = tmp_path / 'whole'
+    parse_json(agas(*common, '--out', str(whole)))
+    part = tmp_path / 'part'
+    proc = subprocess.Popen([shutil.which('agas'), *common, '--out', str(part)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 120.0
+    while len(list((part / 'parts').glob('*.parquet'))) < 3 and time.monotonic() < deadline \
+            and proc.poll() is None:
+        time.sleep(0.02)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60.0)
+    assert proc.returncode == 130, err
+    assert err.strip().splitlines()[-1].startswith('agas montecarlo: interrupted; ')
+    assert not (part / 'drops.parquet').exists()
+    written = sum(read_rows(p).num_rows for p in (part / 'parts').glob('*.parquet'))
+    assert 0 < written < 30
+    resumed = parse_json(agas(*common, '--out', str(part), '--resume'))
+    assert resumed['resumed_drops'] == written
+    a, b = read_rows(whole / 'drops.parquet'), read_rows(part / 'drops.parquet')
+    assert a.equals(b) and a.schema.metadata == b.schema.metadata and a.num_rows == 30
+    assert a['index'].to_pylist() == list(range(30))
+    assert resumed['cep_m'] == pytest.approx(np.median(a['miss_m'].to_numpy()))
+    assert (part / 'drops.csv').read_text() == (whole / 'drops.csv').read_text()
+    assert not (part / 'parts').exists()
+
+
+@pytest.mark.parametrize('change, message', [
+    (('--seed', '4'), 'a study of seed 3, not 4; nothing was changed'),
+    (('--runs', '6'), 'a study of runs 5, not 6; nothing was changed'),
+    (('--navigation', 'kalman'), 'a study of another config (differs at '
+                                 'scenario.guidance.navigation); nothing was changed'),
+])
+def test_resuming_another_study_exits_2_and_changes_nothing(agas, tmp_path, change, message):
+    config = short_config(tmp_path)
+    out = tmp_path / 'run'
+    common = ('montecarlo', '--config', config, '--runs', '5', '--seed', '3', '--json',
+              '--out', str(out))
+    parse_json(agas(*common))
+    before = {p: p.read_bytes() for p in out.rglob('*') if p.is_file()}
+    for args in ((*common, '--resume', *change), common):
+        proc = agas(*args)
+        assert proc.returncode == 2 and proc.stdout == ''
+        assert len(proc.stderr.strip().splitlines()) == 1 and 'Traceback' not in proc.stderr
+    assert message in agas(*common, '--resume', *change).stderr
+    assert 'holds a study already' in proc.stderr
+    assert {p: p.read_bytes() for p in out.rglob('*') if p.is_file()} == before

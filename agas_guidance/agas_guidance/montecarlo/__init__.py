@@ -3,7 +3,8 @@
 Modules: :mod:`.config` (the validated config, its distributions, freezing a factor),
 :mod:`.wind_pairs` (the synthetic forecast / actual winds), :mod:`.drops` (seeds, sampling,
 drops as scenario files), :mod:`.runner` (chunks of the batch engine, the process pool), :mod:`.dask_backend`
-(the same chunks on a Dask cluster),
+(the same chunks on a Dask cluster), :mod:`.store` (per-drop rows streamed to Parquet,
+resumable studies),
 :mod:`.statistics` (statistics, sensitivity, summary, CSV, sample tracks), :mod:`.plots`.
 The names below are the public API.
 
@@ -58,9 +59,10 @@ from .dask_backend import parse_scheduler
 from .runner import MAX_CHUNK, MonteCarloResult, chunks_of, run_chunk, run_montecarlo
 from .statistics import (CSV_COLUMNS, FT_M, miss_statistics, one_at_a_time, sample_tracks,
                          sensitivity, summarize, write_csv)
+from .store import DROPS_FILE, PARQUET_COLUMNS, StudyStore, read_result, study_identity
 from .wind_pairs import wind_pair
 
-__all__ = ['CSV_COLUMNS', 'DRAWS', 'FACTORS', 'FROZEN', 'FT_M', 'MAX_CHUNK', 'SCHEMA',
+__all__ = ['CSV_COLUMNS', 'DROPS_FILE', 'PARQUET_COLUMNS', 'StudyStore', 'read_result', 'study_identity', 'DRAWS', 'FACTORS', 'FROZEN', 'FT_M', 'MAX_CHUNK', 'SCHEMA',
            'VALUE_COLUMNS', 'WIND_FIELDS', 'Distribution', 'McDrop', 'MonteCarloConfig',
            'MonteCarloError', 'MonteCarloResult', 'chunks_of', 'config_from_dict', 'constant',
            'default_config_path', 'distribution_of', 'drop_seed', 'freeze', 'load_config',

@@ -8,6 +8,7 @@ streams them into a :class:`~agas_guidance.montecarlo.store.StudyStore`.
 from __future__ import annotations
 
 import multiprocessing
+import signal
 import time
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
@@ -67,6 +68,9 @@ _progress_queue = None
 def _init_worker(queue) -> None:
     global _progress_queue
     _progress_queue = queue
+    # Ctrl-C reaches the whole process group: the main process stops the pool itself (and
+    # keeps what was written), the pool processes must not die with a traceback each.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def _worker_chunk(config: MonteCarloConfig, indices: Sequence[int], chunk: int) -> dict:

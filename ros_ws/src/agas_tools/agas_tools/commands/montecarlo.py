@@ -40,8 +40,13 @@ def add_parser(sub) -> None:
                    help='with --out: write drops I ... as scenario files for agas drop')
     p.add_argument('--json', action='store_true', help='print one JSON object')
     p.add_argument('--plot', metavar='PNG', help='write the four-panel figure')
-    p.add_argument('--out', metavar='DIR', help='write summary.json, drops.csv, config.yaml '
-                   'and montecarlo.png (and exported drops) into DIR')
+    p.add_argument('--out', metavar='DIR', help='stream the per-drop rows into '
+                   'DIR/drops.parquet as chunks finish, then write summary.json, drops.csv, '
+                   'config.yaml and montecarlo.png (and exported drops) into DIR; DIR must '
+                   'not hold a study yet')
+    p.add_argument('--resume', action='store_true',
+                   help='with --out: complete the interrupted study in DIR (same config, '
+                        'runs and seed), flying only the drops not written yet')
     p.set_defaults(func=run)
 
 
@@ -54,6 +59,8 @@ def run(args: argparse.Namespace) -> int:
         raise CliError(f'--chunk-size = {args.chunk_size}; allowed: an integer >= 1')
     if args.export and not args.out:
         raise CliError('--export needs --out DIR (where to write the scenario files)')
+    if args.resume and not args.out:
+        raise CliError('--resume needs --out DIR (the study to complete)')
     try:
         if args.scheduler is not None:
             mc.parse_scheduler(args.scheduler)
@@ -67,18 +74,31 @@ def run(args: argparse.Namespace) -> int:
     if bad:
         raise CliError(f'--export {bad[0]}: no such drop; allowed: 0 ... {config.runs - 1}')
 
-    bar = _progress_bar(config.runs, quiet=args.json)
+    store = None
     try:
-        result = mc.run_montecarlo(config, workers=args.workers, chunk_size=args.chunk_size,
-                                   progress=None if bar is None else _updater(bar),
-                                   scheduler=args.scheduler)
-        oat = mc.one_at_a_time(config, args.workers, result) if args.freeze else None
+        if args.out:
+            store = mc.StudyStore(args.out, config, resume=args.resume)
+        bar = _progress_bar(config.runs, quiet=args.json,
+                            initial=0 if store is None else store.resumed)
+        try:
+            result = mc.run_montecarlo(config, workers=args.workers, chunk_size=args.chunk_size,
+                                       progress=None if bar is None else _updater(bar),
+                                       scheduler=args.scheduler, store=store)
+            oat = mc.one_at_a_time(config, args.workers, result) if args.freeze else None
+        finally:
+            if bar is not None:
+                bar.close()
     except mc.MonteCarloError as exc:
         raise CliError(str(exc)) from None
-    finally:
-        if bar is not None:
-            bar.close()
+    except KeyboardInterrupt:
+        if store is not None:
+            sys.stderr.write(f'agas montecarlo: interrupted; {store.written_indices().size} of '
+                             f'{config.runs} drops are in {args.out}: complete them with '
+                             '--resume\n')
+        raise
     summary = mc.summarize(result)
+    if store is not None and args.resume:
+        summary['resumed_drops'] = store.resumed
     if oat is not None:
         summary['one_at_a_time'] = oat
     outputs = {}
@@ -98,13 +118,14 @@ def run(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
-def _progress_bar(total: int, quiet: bool):
-    """A tqdm bar on stderr when it is a terminal and --json is not given, else None."""
+def _progress_bar(total: int, quiet: bool, initial: int = 0):
+    """A tqdm bar on stderr (drops landed, drops/s, ETA) when it is a terminal and --json is
+    not given, else None; ``initial``: drops already written (a resumed study)."""
     if quiet or not sys.stderr.isatty():
         return None
     from tqdm import tqdm
-    return tqdm(total=total, unit='drop', desc='drops landed', file=sys.stderr,
-                dynamic_ncols=True)
+    return tqdm(total=total, initial=initial, unit='drop', desc='drops landed',
+                file=sys.stderr, dynamic_ncols=True)
 
 
 def _updater(bar):
@@ -128,6 +149,7 @@ def _write_outputs(out: Path, config, result, summary: dict, export: list[int]) 
     (out / 'config.yaml').write_text(yaml.safe_dump(config.to_doc(), sort_keys=False),
                                      encoding='utf-8')
     files = {'summary': str(out / 'summary.json'), 'config': str(out / 'config.yaml'),
+             'parquet': str(out / mc.DROPS_FILE),
              'csv': str(mc.write_csv(result, out / 'drops.csv')),
              'plot': str(_plot(result, config, out / 'montecarlo.png'))}
     if export:
