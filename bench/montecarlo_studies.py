@@ -7,7 +7,8 @@ one-at-a-time sensitivity, robustness of the calibration, the turn-rate limit, f
 Every study flies the 600 drops of montecarlo_paper.yaml (seed 2001) or a variant of it in
 which one choice is changed; the drops are paired (common random numbers), so differences
 between rows are the effect of the change. Prints markdown tables; --figures writes
-montecarlo_raw.png, montecarlo_kalman.png and montecarlo_factors.png. About 5 minutes on two
+montecarlo_raw.png, montecarlo_kalman.png, montecarlo_factors.png and
+montecarlo_sweep_forecast_age.png. About 5 minutes on two
 cores (--quick: 200 drops and fewer variants).
 """
 from __future__ import annotations
@@ -20,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from agas_guidance import montecarlo as mc
-from agas_guidance.montecarlo.plots import plot_montecarlo
+from agas_guidance.montecarlo.plots import plot_montecarlo, plot_sweep
 
 COLUMNS = ('cep_m', 'mean_miss_m', 'p95_miss_m', 'mean_inputs', 'max_inputs',
            'frac_over_budget')
@@ -149,8 +150,16 @@ def main() -> None:
     table(sweep + enforced,
           'faster rotating canopies (paper: "sufficient control may not be possible")')
 
+    ages = variant(doc, 'sweep', {'factors': [{'factor': 'wind.forecast_age_h', 'low': 0.0,
+                                                'high': 6.0, 'count': 7}]})
+    ages = mc.run_sweep(mc.config_from_dict(ages), workers=args.workers)
+    out['sweep_forecast_age'] = ages
+    table([{'label': f"forecast age {c['values']['wind.forecast_age_h']:g} h", **c}
+           for c in ages['cells']], 'sweep: forecast age fixed per cell (common random numbers)')
+
     if args.figures:
         factors_figure(raw_s, sweep, enforced, Path(args.figures) / 'montecarlo_factors.png')
+        plot_sweep(ages, Path(args.figures) / 'montecarlo_sweep_forecast_age.png')
     if args.json:
         Path(args.json).parent.mkdir(parents=True, exist_ok=True)
         Path(args.json).write_text(json.dumps(out, indent=2, default=float) + '\n')

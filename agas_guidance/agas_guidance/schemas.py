@@ -313,6 +313,98 @@ def _is_set(model, dotted: str) -> bool:
     return last in model.model_fields_set
 
 
+#: What a sweep may vary: the scalar factors, the wind sub-factors (``wind.<name>``) and any
+#: scenario field no factor sets per drop (``scenario.<dotted field>``).
+SWEEPABLE = (*_FACTORS, *(f'wind.{k}' for k in _WIND),
+             'scenario.<a field no factor sets, e.g. scenario.guidance.navigation>')
+MAX_SWEEP_CELLS = 10_000
+
+
+def _scenario_leaf(dotted: str) -> bool:
+    """Whether ``dotted`` names a leaf field of the scenario block that no factor sets."""
+    if dotted in PER_DROP_FIELDS:
+        return False
+    model, parts = ScenarioFields, dotted.split('.')
+    for i, part in enumerate(parts):
+        field = model.model_fields.get(part)
+        if field is None or field.alias not in (None, part):
+            return False
+        inner = field.annotation
+        is_model = isinstance(inner, type) and issubclass(inner, StrictModel)
+        if i < len(parts) - 1:
+            if not is_model:
+                return False
+            model = inner
+        elif is_model:
+            return False
+    return True
+
+
+def sweepable(name: str) -> bool:
+    """Whether a sweep may vary ``name`` (:data:`SWEEPABLE`)."""
+    if name.startswith('scenario.'):
+        return _scenario_leaf(name[len('scenario.'):])
+    return name in SWEEPABLE
+
+
+class SweepAxis(StrictModel):
+    """One swept factor and its grid: ``values``, or ``count`` points from ``low`` to
+    ``high``."""
+
+    factor: str = quantity(..., 'what to sweep: a factor (' + ', '.join(_FACTORS) + '), a '
+                           'wind sub-factor (wind.forecast_age_h, ...) or a scenario field '
+                           'no factor sets (scenario.guidance.navigation, ...); its '
+                           'distribution becomes the grid value in each cell')
+    values: list[bool | float | str] | None = quantity(
+        None, 'the grid values (numbers, or the booleans / names a scenario field takes)',
+        min_length=1, max_length=1000)
+    low: float | None = quantity(None, 'first grid value (with high and count)')
+    high: float | None = quantity(None, 'last grid value (with low and count)')
+    count: int | None = quantity(None, 'number of grid values from low to high', '', ge=2,
+                                 le=1000)
+
+    @field_validator('factor')
+    @classmethod
+    def _known(cls, name: str) -> str:
+        if not sweepable(name):
+            raise ValueError('unknown factor; allowed: ' + ', '.join(SWEEPABLE))
+        return name
+
+    @model_validator(mode='after')
+    def _one_grid(self):
+        ranged = [k for k in ('low', 'high', 'count') if getattr(self, k) is not None]
+        if (self.values is None) != (len(ranged) == 3) or (self.values is not None and ranged):
+            raise ValueError('give either values or all of low, high and count')
+        return self
+
+    def grid(self) -> list:
+        """The grid values, in order."""
+        if self.values is not None:
+            return list(self.values)
+        step = (self.high - self.low) / (self.count - 1)
+        return [self.low + i * step for i in range(self.count - 1)] + [self.high]
+
+
+class Sweep(StrictModel):
+    """A grid of one or two factors; every cell flies the config's drops (same seeds: common
+    random numbers) with the swept factors set to the cell's values."""
+
+    factors: list[SweepAxis] = quantity(..., 'the swept factors (one or two)', min_length=1,
+                                        max_length=2)
+
+    @model_validator(mode='after')
+    def _distinct(self):
+        names = [a.factor for a in self.factors]
+        if len(set(names)) != len(names):
+            raise ValueError(f'.factors: {names[0]} twice; sweep two different factors')
+        cells = 1
+        for a in self.factors:
+            cells *= len(a.grid())
+        if cells > MAX_SWEEP_CELLS:
+            raise ValueError(f'.factors: {cells} cells; at most {MAX_SWEEP_CELLS}')
+        return self
+
+
 class MonteCarloFile(StrictModel):
     """A Monte Carlo study of guided drops (``schema: agas.montecarlo/1``): the paper's
     600-run study is agas_guidance/config/montecarlo_paper.yaml."""
@@ -325,6 +417,8 @@ class MonteCarloFile(StrictModel):
                                         'every drop, without those set per drop: '
                                         + ', '.join(PER_DROP_FIELDS))
     factors: Factors = quantity(Factors(), 'the randomised factors')
+    sweep: Sweep | None = quantity(None, 'factors flown over a grid by agas montecarlo '
+                                   '--sweep (null: none)')
 
     @model_validator(mode='after')
     def _per_drop_fields_and_wind_top(self):

@@ -191,3 +191,31 @@ def test_resuming_another_study_exits_2_and_changes_nothing(agas, tmp_path, chan
     assert message in agas(*common, '--resume', *change).stderr
     assert 'holds a study already' in proc.stderr
     assert {p: p.read_bytes() for p in out.rglob('*') if p.is_file()} == before
+
+
+def test_a_sweep_prints_a_table_per_cell_and_writes_csv_json_plot(agas, tmp_path):
+    out = tmp_path / 'sweep'
+    proc = agas('montecarlo', '--config', short_config(tmp_path), '--runs', '6',
+                '--sweep', 'wind.forecast_age_h=0,6', '--out', str(out), '--plot',
+                str(tmp_path / 'sweep.png'))
+    assert proc.returncode == 0, proc.stderr
+    assert 'common random numbers' in proc.stdout and 'wind.forecast_age_h' in proc.stdout
+    table = json.loads((out / 'sweep.json').read_text())
+    assert [c['values'] for c in table['cells']] == [{'wind.forecast_age_h': 0.0},
+                                                     {'wind.forecast_age_h': 6.0}]
+    with (out / 'sweep.csv').open() as fh:
+        rows = list(csv.DictReader(fh))
+    assert [float(r['cep_m']) for r in rows] == [c['cep_m'] for c in table['cells']]
+    assert (tmp_path / 'sweep.png').stat().st_size > 20_000
+
+
+@pytest.mark.parametrize('args, message', [
+    (['--sweep', 'gust=1,2'], "sweep.factors[0].factor = 'gust': unknown factor; allowed: sa, "),
+    (['--sweep'], '--sweep: the config has no sweep block; name the factors'),
+    (['--sweep', 'sa'], "--sweep 'sa': must be FACTOR=V1,V2,... or FACTOR=LOW:HIGH:COUNT"),
+    (['--sweep', 'sa=0,1', '--freeze'], '--sweep: not with --freeze'),
+])
+def test_bad_sweeps_exit_2_with_one_line(agas, args, message):
+    proc = agas('montecarlo', *args)
+    assert proc.returncode == 2 and proc.stdout == ''
+    assert message in proc.stderr and len(proc.stderr.strip().splitlines()) == 1

@@ -2,10 +2,10 @@
 
 Modules: :mod:`.config` (the validated config, its distributions, freezing a factor),
 :mod:`.wind_pairs` (the synthetic forecast / actual winds), :mod:`.drops` (seeds, sampling,
-drops as scenario files), :mod:`.runner` (chunks of the batch engine, the process pool), :mod:`.dask_backend`
-(the same chunks on a Dask cluster), :mod:`.store` (per-drop rows streamed to Parquet,
-resumable studies),
-:mod:`.statistics` (statistics, sensitivity, summary, CSV, sample tracks), :mod:`.plots`.
+drops as scenario files), :mod:`.runner` (chunks of the batch engine, the process pool),
+:mod:`.dask_backend` (the same chunks on a Dask cluster), :mod:`.store` (per-drop rows
+streamed to Parquet, resumable studies), :mod:`.sweep` (a grid of one or two factors on
+common random numbers), :mod:`.statistics` (statistics, sensitivity, summary, CSV, sample tracks), :mod:`.plots`.
 The names below are the public API.
 
 The paper (Dellicker, Benney & Brown, J. Aircraft 38(5), 2001, "Monte Carlo"; ``agas.md`` §3)
@@ -60,9 +60,11 @@ from .runner import MAX_CHUNK, MonteCarloResult, chunks_of, run_chunk, run_monte
 from .statistics import (CSV_COLUMNS, FT_M, miss_statistics, one_at_a_time, sample_tracks,
                          sensitivity, summarize, write_csv)
 from .store import DROPS_FILE, PARQUET_COLUMNS, StudyStore, read_result, study_identity
+from .sweep import SWEEP_COLUMNS, run_sweep, sweep_cells, write_sweep_csv
 from .wind_pairs import wind_pair
 
-__all__ = ['CSV_COLUMNS', 'DROPS_FILE', 'PARQUET_COLUMNS', 'StudyStore', 'read_result', 'study_identity', 'DRAWS', 'FACTORS', 'FROZEN', 'FT_M', 'MAX_CHUNK', 'SCHEMA',
+__all__ = ['CSV_COLUMNS', 'DROPS_FILE', 'PARQUET_COLUMNS', 'SWEEP_COLUMNS', 'run_sweep',
+           'sweep_cells', 'write_sweep_csv', 'StudyStore', 'read_result', 'study_identity', 'DRAWS', 'FACTORS', 'FROZEN', 'FT_M', 'MAX_CHUNK', 'SCHEMA',
            'VALUE_COLUMNS', 'WIND_FIELDS', 'Distribution', 'McDrop', 'MonteCarloConfig',
            'MonteCarloError', 'MonteCarloResult', 'chunks_of', 'config_from_dict', 'constant',
            'default_config_path', 'distribution_of', 'drop_seed', 'freeze', 'load_config',

@@ -112,6 +112,8 @@ class MonteCarloConfig:
     wind_top_m: float
     wind_step_m: float
     base: Scenario                         #: the shared scenario, resolved
+    #: swept factors and their grids, ``((factor, (value, ...)), ...)`` (:mod:`.sweep`)
+    sweep: tuple = ()
 
     def allowed(self, name: str) -> tuple[float, float]:
         """Range the draws of factor or wind sub-factor ``name`` are clipped to."""
@@ -122,8 +124,12 @@ class MonteCarloConfig:
         factors = {name: d.to_doc() for name, d in self.factors.items()}
         factors['wind'] = {**{k: d.to_doc() for k, d in self.wind.items()},
                            'top_m': self.wind_top_m, 'step_m': self.wind_step_m}
-        return {'schema': SCHEMA, 'name': self.name, 'runs': self.runs, 'seed': self.seed,
-                'scenario': copy.deepcopy(self.scenario), 'factors': factors}
+        doc = {'schema': SCHEMA, 'name': self.name, 'runs': self.runs, 'seed': self.seed,
+               'scenario': copy.deepcopy(self.scenario), 'factors': factors}
+        if self.sweep:
+            doc['sweep'] = {'factors': [{'factor': name, 'values': list(values)}
+                                        for name, values in self.sweep]}
+        return doc
 
 
 def load_config(path: str | Path) -> MonteCarloConfig:
@@ -163,8 +169,11 @@ def config_from_dict(doc, runs: int | None = None, seed: int | None = None,
                       else distribution_of(spec))
                for name in FACTORS[1:] for spec in [getattr(f.factors, name)]}
     wind = {name: distribution_of(getattr(f.factors.wind, name)) for name in WIND_FIELDS}
+    sweep = () if f.sweep is None else tuple((a.factor, tuple(a.grid()))
+                                             for a in f.sweep.factors)
     return MonteCarloConfig(f.name, f.runs, f.seed, copy.deepcopy(doc.get('scenario') or {}),
-                            factors, wind, f.factors.wind.top_m, f.factors.wind.step_m, base)
+                            factors, wind, f.factors.wind.top_m, f.factors.wind.step_m, base,
+                            sweep)
 
 
 def _allowed(name: str, wind_top_m: float) -> tuple[float, float]:

@@ -134,3 +134,66 @@ def _tracks(ax, tracks: list[dict], target) -> None:
     ax.set_zlabel('height (m)')
     ax.set_title('sample trajectories, release to impact')
     ax.legend(fontsize=7, loc='upper left')
+
+
+def _axis(values: list) -> tuple[np.ndarray, list[str] | None]:
+    """Positions of grid values on an axis, and tick labels for non-numeric ones."""
+    if all(isinstance(v, float) for v in values):
+        return np.asarray(values, dtype=float), None
+    return np.arange(len(values), dtype=float), [str(v) for v in values]
+
+
+def plot_sweep(table: dict, path: str | Path) -> Path:
+    """A sweep's figure (:func:`agas_guidance.montecarlo.run_sweep`): one factor, CEP and mean
+    miss (left) and mean inputs (right) against it, the paper's CEP for reference; two, a heat
+    map of the CEP (each cell annotated with CEP / mean miss)."""
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+
+    names, grid, cells = table['factors'], table['grid'], table['cells']
+    title = (f"Sweep of '{table['name']}': {table['runs']} drops per cell, seed "
+             f"{table['seed']} (common random numbers)")
+    if len(names) == 1:
+        fig, ax = plt.subplots(figsize=(8, 5))
+        x, labels = _axis(grid[0])
+        ax.plot(x, [c['cep_m'] for c in cells], 'o-', color='tab:blue', label='CEP')
+        ax.plot(x, [c['mean_miss_m'] for c in cells], 's-', color='tab:orange',
+                label='mean miss')
+        ax.axhline(PAPER_CEP_M, color='tab:blue', ls=':', lw=1,
+                   label=f'paper CEP {PAPER_CEP_M:.0f} m (its mix of conditions)')
+        ax.set_xlabel(names[0])
+        ax.set_ylabel('miss distance, m')
+        ax.set_ylim(bottom=0)
+        right = ax.twinx()
+        right.plot(x, [c['mean_inputs'] for c in cells], 'd--', color='tab:green',
+                   label='mean control inputs')
+        right.set_ylabel('control inputs')
+        right.set_ylim(bottom=0)
+        if labels is not None:
+            ax.set_xticks(x, labels)
+        handles = ax.get_legend_handles_labels()[0] + right.get_legend_handles_labels()[0]
+        ax.legend(handles=handles, loc='upper left', fontsize=9)
+        ax.grid(alpha=0.3)
+    else:
+        fig, ax = plt.subplots(figsize=(9, 6))
+        cep = np.array([c['cep_m'] for c in cells]).reshape(len(grid[0]), len(grid[1]))
+        mean = np.array([c['mean_miss_m'] for c in cells]).reshape(cep.shape)
+        image = ax.imshow(cep.T, origin='lower', aspect='auto', cmap='viridis')
+        for i, j in np.ndindex(cep.shape):
+            ax.text(i, j, f'{cep[i, j]:.0f}\n{mean[i, j]:.0f}', ha='center', va='center',
+                    color='white' if cep[i, j] < cep.mean() else 'black', fontsize=8)
+        ax.set_xticks(range(len(grid[0])), [f'{v:g}' if isinstance(v, float) else str(v)
+                                              for v in grid[0]])
+        ax.set_yticks(range(len(grid[1])), [f'{v:g}' if isinstance(v, float) else str(v)
+                                              for v in grid[1]])
+        ax.set_xlabel(names[0])
+        ax.set_ylabel(names[1])
+        fig.colorbar(image, ax=ax, label='CEP, m (cell text: CEP / mean miss, m)')
+    ax.set_title(title, fontsize=10)
+    fig.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

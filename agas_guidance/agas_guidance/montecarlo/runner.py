@@ -12,7 +12,7 @@ import signal
 import time
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
-from contextlib import closing
+from contextlib import closing, nullcontext
 from dataclasses import dataclass
 
 import numpy as np
@@ -149,10 +149,11 @@ def run_montecarlo(config: MonteCarloConfig, workers: int = 1, chunk_size: int |
     progress : callable, optional
         Called with the number of drops landed so far (those already in ``store``
         included), whenever it grows.
-    scheduler : str, optional
+    scheduler : str or DaskBackend, optional
         A Dask backend (:func:`agas_guidance.montecarlo.dask_backend.parse_scheduler`):
         ``'local'`` or ``'local:N'`` (a ``LocalCluster`` of N worker processes) or the
-        address of a running scheduler, ``'tcp://HOST:PORT'``.
+        address of a running scheduler, ``'tcp://HOST:PORT'``; or an open
+        :class:`~agas_guidance.montecarlo.dask_backend.DaskBackend` to fly on.
     store : StudyStore, optional
         Stream every chunk into this store as it finishes, fly only the drops not in it yet,
         and return the result read back from its file.
@@ -166,12 +167,14 @@ def run_montecarlo(config: MonteCarloConfig, workers: int = 1, chunk_size: int |
     outputs: list[dict] = []
     report = _Progress(progress, config.runs - todo.size)
     if todo.size:
-        if scheduler is not None:
+        if scheduler is None:
+            backend = PoolBackend(workers)
+        elif isinstance(scheduler, str):
             from .dask_backend import DaskBackend
             backend = DaskBackend(scheduler)
-        else:
-            backend = PoolBackend(workers)
-        with backend:
+        else:                                   # an open backend (a sweep's, for every cell)
+            backend = nullcontext(scheduler)
+        with backend as backend:
             workers = backend.workers
             parts = _parts_of(todo, backend.workers, chunk_size, backend.main_share)
             with closing(backend.fly(config, parts, report)) as flights:

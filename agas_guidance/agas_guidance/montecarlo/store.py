@@ -79,29 +79,12 @@ class StudyStore:
         self.directory = Path(directory)
         self.config = config
         self.identity = identity(config)
-        study = self.directory / STUDY_FILE
-        if resume:
-            if not study.is_file():
-                raise MonteCarloError(f'{self.directory}: no study to resume (no {STUDY_FILE})')
-            self._check_same_study(json.loads(study.read_text(encoding='utf-8')))
-        elif study.exists() or (self.directory / DROPS_FILE).exists():
-            raise MonteCarloError(f'{self.directory}: holds a study already (resume it or '
-                                  'choose another directory); nothing was changed')
+        check_store(self.directory, config, resume)
         (self.directory / PARTS_DIR).mkdir(parents=True, exist_ok=True)
+        study = self.directory / STUDY_FILE
         if not study.exists():
             _write_atomic(study, json.dumps(self.identity, indent=2) + '\n')
         self.resumed = int(self.written_indices().size) if resume else 0
-
-    def _check_same_study(self, stored: dict) -> None:
-        mine, theirs = self.identity['config'], stored.get('config', {})
-        for key in ('seed', 'runs'):
-            if mine.get(key) != theirs.get(key):
-                raise MonteCarloError(f'{self.directory}: a study of {key} {theirs.get(key)}, '
-                                      f'not {mine.get(key)}; nothing was changed')
-        where = _first_difference(stored, self.identity)
-        if where:
-            raise MonteCarloError(f'{self.directory}: a study of another config (differs at '
-                                  f'{where.removeprefix("config.")}); nothing was changed')
 
     @property
     def path(self) -> Path:
@@ -159,6 +142,30 @@ class StudyStore:
             os.replace(tmp, self.path)
             shutil.rmtree(self.directory / PARTS_DIR)
         return read_result(self.path, self.config)
+
+
+def check_store(directory: str | Path, config: MonteCarloConfig, resume: bool) -> None:
+    """The checks of :class:`StudyStore` without creating anything: a new study needs a
+    directory without one, a resumed one the very same study there; else
+    :class:`MonteCarloError`."""
+    directory = Path(directory)
+    study = directory / STUDY_FILE
+    if not resume:
+        if study.exists() or (directory / DROPS_FILE).exists():
+            raise MonteCarloError(f'{directory}: holds a study already (resume it or choose '
+                                  'another directory); nothing was changed')
+        return
+    if not study.is_file():
+        raise MonteCarloError(f'{directory}: no study to resume (no {STUDY_FILE})')
+    stored, mine = json.loads(study.read_text(encoding='utf-8')), identity(config)
+    for key in ('seed', 'runs'):
+        if mine['config'].get(key) != stored.get('config', {}).get(key):
+            raise MonteCarloError(f"{directory}: a study of {key} {stored['config'].get(key)}, "
+                                  f"not {mine['config'].get(key)}; nothing was changed")
+    where = _first_difference(stored, mine)
+    if where:
+        raise MonteCarloError(f'{directory}: a study of another config (differs at '
+                              f'{where.removeprefix("config.")}); nothing was changed')
 
 
 def _write_atomic(path: Path, text: str) -> None:

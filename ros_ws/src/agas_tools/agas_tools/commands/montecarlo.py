@@ -38,8 +38,14 @@ def add_parser(sub) -> None:
                         'nominal value (one-at-a-time sensitivity)')
     p.add_argument('--export', metavar='I', type=int, nargs='+', default=[],
                    help='with --out: write drops I ... as scenario files for agas drop')
+    p.add_argument('--sweep', nargs='*', metavar='FACTOR=GRID',
+                   help="fly the drops over a grid of one or two factors (common random "
+                        "numbers) and report CEP, mean miss and inputs per cell: the config's "
+                        'sweep block, or FACTOR=V1,V2,... / FACTOR=LOW:HIGH:COUNT, e.g. '
+                        'wind.forecast_age_h=0:6:7')
     p.add_argument('--json', action='store_true', help='print one JSON object')
-    p.add_argument('--plot', metavar='PNG', help='write the four-panel figure')
+    p.add_argument('--plot', metavar='PNG', help='write the four-panel figure (with --sweep: '
+                   'a line plot over one factor, a heat map over two)')
     p.add_argument('--out', metavar='DIR', help='stream the per-drop rows into '
                    'DIR/drops.parquet as chunks finish, then write summary.json, drops.csv, '
                    'config.yaml and montecarlo.png (and exported drops) into DIR; DIR must '
@@ -61,15 +67,28 @@ def run(args: argparse.Namespace) -> int:
         raise CliError('--export needs --out DIR (where to write the scenario files)')
     if args.resume and not args.out:
         raise CliError('--resume needs --out DIR (the study to complete)')
+    if args.sweep is not None and (args.freeze or args.export):
+        raise CliError(f"--sweep: not with {'--freeze' if args.freeze else '--export'}")
     try:
         if args.scheduler is not None:
             mc.parse_scheduler(args.scheduler)
         config = mc.load_config(args.config or mc.default_config_path())
-        if args.runs is not None or args.seed is not None or args.navigation is not None:
-            config = mc.config_from_dict(config.to_doc(), runs=args.runs, seed=args.seed,
+        if args.runs is not None or args.seed is not None or args.navigation is not None \
+                or args.sweep:
+            doc = config.to_doc()
+            if args.sweep:
+                doc['sweep'] = {'factors': [_sweep_axis(item) for item in args.sweep]}
+            config = mc.config_from_dict(doc, runs=args.runs, seed=args.seed,
                                          navigation=args.navigation)
+        if args.sweep == [] and not config.sweep:
+            raise CliError('--sweep: the config has no sweep block; name the factors, e.g. '
+                           '--sweep wind.forecast_age_h=0:6:7')
+        if args.sweep is not None:
+            mc.sweep_cells(config)                      # every cell valid before flying
     except mc.MonteCarloError as exc:
         raise CliError(str(exc)) from None
+    if args.sweep is not None:
+        return _run_sweep(args, config)
     bad = [i for i in args.export if not 0 <= i < config.runs]
     if bad:
         raise CliError(f'--export {bad[0]}: no such drop; allowed: 0 ... {config.runs - 1}')
@@ -116,6 +135,84 @@ def run(args: argparse.Namespace) -> int:
     else:
         sys.stdout.write(_report(summary))
     return EXIT_OK
+
+
+def _grid_value(text: str):
+    """A grid value typed on the command line: a number, true/false, else a name."""
+    if text in ('true', 'false'):
+        return text == 'true'
+    try:
+        return float(text)
+    except ValueError:
+        return text
+
+
+def _sweep_axis(item: str) -> dict:
+    """``FACTOR=V1,V2,...`` or ``FACTOR=LOW:HIGH:COUNT`` -> a sweep.factors entry (validated
+    with the config)."""
+    factor, sep, grid = item.partition('=')
+    if not sep or not factor or not grid:
+        raise CliError(f'--sweep {item!r}: must be FACTOR=V1,V2,... or FACTOR=LOW:HIGH:COUNT')
+    parts = grid.split(':')
+    if len(parts) == 3:
+        try:
+            low, high, count = float(parts[0]), float(parts[1]), int(parts[2])
+        except ValueError:
+            raise CliError(f'--sweep {item!r}: LOW:HIGH:COUNT must be two numbers and an '
+                           'integer') from None
+        return {'factor': factor, 'low': low, 'high': high, 'count': count}
+    return {'factor': factor, 'values': [_grid_value(v) for v in grid.split(',')]}
+
+
+def _run_sweep(args: argparse.Namespace, config) -> int:
+    from agas_guidance import montecarlo as mc
+
+    cells = len(mc.sweep_cells(config))
+    bar = _progress_bar(cells * config.runs, quiet=args.json)
+    try:
+        table = mc.run_sweep(config, workers=args.workers, chunk_size=args.chunk_size,
+                             progress=None if bar is None else _updater(bar),
+                             scheduler=args.scheduler, out=args.out, resume=args.resume)
+    except mc.MonteCarloError as exc:
+        raise CliError(str(exc)) from None
+    finally:
+        if bar is not None:
+            bar.close()
+    outputs = {}
+    if args.out:
+        out = Path(args.out)
+        outputs['csv'] = str(mc.write_sweep_csv(table, out / 'sweep.csv'))
+        outputs['json'] = str(out / 'sweep.json')
+    if args.plot:
+        from agas_guidance.montecarlo.plots import plot_sweep
+        outputs['plot'] = str(plot_sweep(table, args.plot))
+    if outputs:
+        table['outputs'] = outputs
+    if args.out:
+        (Path(args.out) / 'sweep.json').write_text(json.dumps(table, indent=2) + '\n',
+                                                   encoding='utf-8')
+    if args.json:
+        print_json(table)
+    else:
+        sys.stdout.write(_sweep_report(table))
+    return EXIT_OK
+
+
+def _sweep_report(t: dict) -> str:
+    names = t['factors']
+    lines = [f"sweep of {t['name']}: {len(t['cells'])} cells x {t['runs']} drops, seed "
+             f"{t['seed']} (common random numbers), {t['wall_s']:.1f} s",
+             ''.join(f'{n:>24s}' for n in names)
+             + f"{'CEP m':>8s}{'mean m':>8s}{'p95 m':>8s}{'inputs':>8s}{'max':>5s}{'>budget':>9s}"]
+    for c in t['cells']:
+        lines.append(''.join(f"{(f'{v:g}' if isinstance(v, float) else str(v)):>24s}"
+                             for v in c['values'].values())
+                     + f"{c['cep_m']:>8.1f}{c['mean_miss_m']:>8.1f}{c['p95_miss_m']:>8.0f}"
+                       f"{c['mean_inputs']:>8.1f}{c['max_inputs']:>5d}"
+                       f"{c['frac_over_budget']:>9.1%}")
+    for key, value in t.get('outputs', {}).items():
+        lines.append(f'{key}: {value}')
+    return '\n'.join(lines) + '\n'
 
 
 def _progress_bar(total: int, quiet: bool, initial: int = 0):
