@@ -33,10 +33,11 @@ def parse_json(proc) -> dict:
 def test_json_summary_is_the_same_whatever_the_workers(agas, tmp_path):
     config = short_config(tmp_path)
     one = parse_json(agas('montecarlo', '--config', config, '--runs', '12', '--seed', '4',
-                          '--json'))
+                          '--workers', '1', '--json'))
     two = parse_json(agas('montecarlo', '--config', config, '--runs', '12', '--seed', '4',
                           '--workers', '2', '--json'))
     assert KEYS <= set(one) and one['runs'] == 12 and one['seed'] == 4
+    assert one['workers'] == 1 and two['workers'] == 2
     assert isinstance(one['max_inputs'], int) and 0.0 <= one['frac_over_budget'] <= 1.0
     for key in ('wall_s', 'workers', 'drops_per_s'):
         one.pop(key), two.pop(key)

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from pathlib import Path
 
@@ -21,8 +22,9 @@ def add_parser(sub) -> None:
     p.add_argument('--runs', type=int, metavar='N', help="number of drops (default: the "
                    "config's)")
     p.add_argument('--seed', type=int, metavar='N', help="root seed (default: the config's)")
-    p.add_argument('--workers', type=int, default=1, metavar='N',
-                   help='processes flying drops at once (default 1)')
+    p.add_argument('--workers', type=int, default=len(os.sched_getaffinity(0)), metavar='N',
+                   help="processes flying drops at once with the local pool (default: this "
+                        "machine's cores, %(default)s); the results do not depend on it")
     p.add_argument('--scheduler', metavar='SPEC',
                    help='fly the chunks on Dask instead of the local process pool: local[:N] '
                         '(a LocalCluster of N worker processes, N default: the cores) or '
