@@ -2,6 +2,8 @@
 
     ros_ws/scripts/with_env.sh python bench/bench_montecarlo.py [--runs 600] [--repeat 3]
         [--graph-drops 3] [--rss-runs 10000] [--skip-graph] [--skip-rss]
+    ros_ws/scripts/with_env.sh python bench/bench_montecarlo.py --profile [--runs 600]
+    ros_ws/scripts/with_env.sh python bench/bench_montecarlo.py --backend [--backend-runs 100000]
 
 Prints, for the default config (``montecarlo_paper.yaml``, seed 2001):
 
@@ -12,6 +14,18 @@ Prints, for the default config (``montecarlo_paper.yaml``, seed 2001):
   processes per drop, lock-stepped), ``--graph-drops`` of them, and the per-drop ratio;
 * the peak resident memory of ``--rss-runs`` drops with 2 workers, summed over this process
   and its pool processes, sampled from /proc every 20 ms (in a child process).
+
+``--profile``: ``--runs`` drops in this process (1 worker) under cProfile: wall time with and
+without the profiler, the functions with the most own time and the engine's main stages
+(cumulative).
+
+``--backend``: ``--backend-runs`` drops streamed into a Parquet store (``--out``'s
+:class:`~agas_guidance.montecarlo.StudyStore`) through the local pool (2 workers) and through
+a 2-worker Dask ``LocalCluster``, each in a fresh child process: wall time, drops/s, the peak
+RSS of the client process alone (the one that runs ``agas montecarlo``: with the pool it also
+flies chunks, with Dask it hosts the scheduler) and of its process tree, sampled every 50 ms;
+the two files must hold the same rows (checked). Targets (issue 13): client peak <= 1 GiB for
+100,000 drops through the LocalCluster, its throughput within 20 % of the pool's.
 
 Targets (issue 6): 600 drops <= 5 s on 2 cores; batch >= 100x faster per drop than the graph;
 peak RSS for 10,000 drops <= 2 GiB. The machine is shared: the load average is printed with
@@ -120,6 +134,83 @@ def rss_child(runs: int, workers: int) -> None:
                       'cep_m': float(np.median(r.miss_m))}))
 
 
+def _rss_kib(pid: int) -> int:
+    status = Path(f'/proc/{pid}/status').read_text()
+    return int(next(ln.split()[1] for ln in status.splitlines() if ln.startswith('VmRSS:')))
+
+
+def backend_child(runs: int, backend: str, out: str) -> None:
+    """Run in a child process: stream the drops into ``out`` through ``backend`` ('pool' or
+    'dask') while sampling this process's and the tree's RSS."""
+    peak = {'client': 0, 'tree': 0}
+    done = threading.Event()
+
+    def sample():
+        while not done.is_set():
+            peak['client'] = max(peak['client'], _rss_kib(os.getpid()))
+            peak['tree'] = max(peak['tree'], _tree_rss_kib(os.getpid()))
+            time.sleep(0.05)
+
+    thread = threading.Thread(target=sample, daemon=True)
+    thread.start()
+    cfg = config(runs)
+    t0 = time.perf_counter()
+    r = mc.run_montecarlo(cfg, workers=2, scheduler='local:2' if backend == 'dask' else None,
+                          store=mc.StudyStore(out, cfg))
+    wall = time.perf_counter() - t0
+    done.set()
+    thread.join()
+    print(json.dumps({'backend': backend, 'runs': runs, 'wall_s': wall,
+                      'peak_client_mib': peak['client'] / 1024,
+                      'peak_tree_mib': peak['tree'] / 1024, 'cep_m': float(np.median(r.miss_m))}))
+
+
+def bench_backend(runs: int) -> None:
+    import tempfile
+
+    import pyarrow.parquet as pq
+    print(f'== {runs} drops streamed to Parquet: local pool (2 workers) vs Dask LocalCluster '
+          '(2 workers)')
+    res = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        for backend in ('pool', 'dask'):
+            out = str(Path(tmp) / backend)
+            lines = subprocess.run([sys.executable, __file__, '--backend-child', backend,
+                                    '--backend-runs', str(runs), '--backend-out', out],
+                                   check=True, capture_output=True, text=True).stdout
+            res[backend] = r = json.loads(lines.strip().splitlines()[-1])
+            print(f"{backend:5s}: {r['wall_s']:7.1f} s, {runs / r['wall_s']:6.1f} drops/s; peak "
+                  f"RSS client {r['peak_client_mib']:.0f} MiB, process tree "
+                  f"{r['peak_tree_mib']:.0f} MiB; CEP {r['cep_m']:.1f} m   (load {load()})")
+        same = pq.read_table(Path(tmp) / 'pool' / mc.DROPS_FILE).equals(
+            pq.read_table(Path(tmp) / 'dask' / mc.DROPS_FILE))
+    ratio = res['pool']['wall_s'] / res['dask']['wall_s']
+    print(f"Dask throughput / pool throughput: {ratio:.2f} (target >= 0.8); client peak "
+          f"{res['dask']['peak_client_mib'] / 1024:.2f} GiB (target <= 1 GiB); identical "
+          f"rows: {'yes' if same else 'NO'}")
+
+
+def bench_profile(runs: int) -> None:
+    import cProfile
+    import io
+    import pstats
+    cfg = config(runs)
+    t0 = time.perf_counter()
+    mc.run_montecarlo(cfg)
+    plain = time.perf_counter() - t0
+    prof = cProfile.Profile()
+    t0 = time.perf_counter()
+    prof.runcall(mc.run_montecarlo, cfg)
+    profiled = time.perf_counter() - t0
+    print(f'== profile: {runs} drops, 1 worker: {plain:.2f} s ({profiled:.2f} s under '
+          f'cProfile)   (load {load()})')
+    for key, count in (('tottime', 25), ('cumulative', 30)):
+        text = io.StringIO()
+        pstats.Stats(prof, stream=text).strip_dirs().sort_stats(key).print_stats(count)
+        body = text.getvalue()
+        print(f'-- by {key}\n' + body[body.index('ncalls'):])
+
+
 def bench_rss(runs: int) -> None:
     print(f'== peak resident memory, {runs} drops, 2 workers (process tree, sampled)')
     out = subprocess.run([sys.executable, __file__, '--rss-child', str(runs)], check=True,
@@ -138,10 +229,26 @@ def main() -> None:
     ap.add_argument('--rss-runs', type=int, default=10_000)
     ap.add_argument('--skip-graph', action='store_true')
     ap.add_argument('--skip-rss', action='store_true')
+    ap.add_argument('--profile', action='store_true', help='profile --runs drops (1 worker)')
+    ap.add_argument('--backend', action='store_true',
+                    help='pool vs Dask LocalCluster, --backend-runs drops streamed to Parquet')
+    ap.add_argument('--backend-runs', type=int, default=100_000)
     ap.add_argument('--rss-child', type=int, help=argparse.SUPPRESS)
+    ap.add_argument('--backend-child', help=argparse.SUPPRESS)
+    ap.add_argument('--backend-out', help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.rss_child:
         rss_child(args.rss_child, 2)
+        return
+    if args.backend_child:
+        backend_child(args.backend_runs, args.backend_child, args.backend_out)
+        return
+    if args.profile or args.backend:
+        print(f'{os.cpu_count()} CPUs, load {load()}')
+        if args.profile:
+            bench_profile(args.runs)
+        if args.backend:
+            bench_backend(args.backend_runs)
         return
     print(f'{os.cpu_count()} CPUs, load {load()}')
     bench_engine(args.runs, args.repeat)
