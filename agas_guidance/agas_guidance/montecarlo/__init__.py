@@ -5,8 +5,8 @@ Modules: :mod:`.config` (the validated config, its distributions, freezing a fac
 drops as scenario files), :mod:`.runner` (chunks of the batch engine, the process pool),
 :mod:`.dask_backend` (the same chunks on a Dask cluster), :mod:`.store` (per-drop rows
 streamed to Parquet, resumable studies), :mod:`.sweep` (a grid of one or two factors on
-common random numbers), :mod:`.statistics` (statistics, sensitivity, summary, CSV, sample tracks), :mod:`.plots`.
-The names below are the public API.
+common random numbers), :mod:`.statistics` (statistics, sensitivity, summary, CSV, sample
+tracks), :mod:`.plots`. The names below are the public API.
 
 The paper (Dellicker, Benney & Brown, J. Aircraft 38(5), 2001, "Monte Carlo"; ``agas.md`` §3)
 randomised six factors per run: (1) the planned ("forecast") wind file against the "actual"
@@ -63,11 +63,12 @@ from .store import DROPS_FILE, PARQUET_COLUMNS, StudyStore, read_result, study_i
 from .sweep import SWEEP_COLUMNS, run_sweep, sweep_cells, write_sweep_csv
 from .wind_pairs import wind_pair
 
-__all__ = ['CSV_COLUMNS', 'DROPS_FILE', 'PARQUET_COLUMNS', 'SWEEP_COLUMNS', 'run_sweep',
-           'sweep_cells', 'write_sweep_csv', 'StudyStore', 'read_result', 'study_identity', 'DRAWS', 'FACTORS', 'FROZEN', 'FT_M', 'MAX_CHUNK', 'SCHEMA',
-           'VALUE_COLUMNS', 'WIND_FIELDS', 'Distribution', 'McDrop', 'MonteCarloConfig',
-           'MonteCarloError', 'MonteCarloResult', 'chunks_of', 'config_from_dict', 'constant',
-           'default_config_path', 'distribution_of', 'drop_seed', 'freeze', 'load_config',
-           'miss_statistics', 'one_at_a_time', 'parse_scheduler', 'run_chunk',
-           'run_montecarlo', 'sample_drops', 'sample_tracks', 'scenario_document',
-           'sensitivity', 'summarize', 'wind_pair', 'write_csv', 'write_drop']
+__all__ = ['CSV_COLUMNS', 'DRAWS', 'DROPS_FILE', 'FACTORS', 'FROZEN', 'FT_M', 'MAX_CHUNK',
+           'PARQUET_COLUMNS', 'SCHEMA', 'SWEEP_COLUMNS', 'VALUE_COLUMNS', 'WIND_FIELDS',
+           'Distribution', 'McDrop', 'MonteCarloConfig', 'MonteCarloError', 'MonteCarloResult',
+           'StudyStore', 'chunks_of', 'config_from_dict', 'constant', 'default_config_path',
+           'distribution_of', 'drop_seed', 'freeze', 'load_config', 'miss_statistics',
+           'one_at_a_time', 'parse_scheduler', 'read_result', 'run_chunk', 'run_montecarlo',
+           'run_sweep', 'sample_drops', 'sample_tracks', 'scenario_document', 'sensitivity',
+           'study_identity', 'summarize', 'sweep_cells', 'wind_pair', 'write_csv', 'write_drop',
+           'write_sweep_csv']

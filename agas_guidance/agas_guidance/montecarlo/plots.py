@@ -35,10 +35,15 @@ def plot_montecarlo(r: MonteCarloResult, tracks: list[dict], path: str | Path) -
     _cdf(fig.add_subplot(2, 2, 2), r)
     _inputs(fig.add_subplot(2, 2, 3), r)
     _tracks(fig.add_subplot(2, 2, 4, projection='3d'), tracks, cfg.base.target_en)
+    return _save(fig, path, 100)
+
+
+def _save(fig, path: str | Path, dpi: int) -> Path:
+    import matplotlib.pyplot as plt
     fig.tight_layout()
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=100)
+    fig.savefig(path, dpi=dpi)
     plt.close(fig)
     return path
 
@@ -191,9 +196,4 @@ def plot_sweep(table: dict, path: str | Path) -> Path:
         ax.set_ylabel(names[1])
         fig.colorbar(image, ax=ax, label='CEP, m (cell text: CEP / mean miss, m)')
     ax.set_title(title, fontsize=10)
-    fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(fig, path, 110)

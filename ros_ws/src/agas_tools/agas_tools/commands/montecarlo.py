@@ -127,15 +127,21 @@ def run(args: argparse.Namespace) -> int:
         outputs = _write_outputs(Path(args.out), config, result, summary, args.export)
     if args.plot:
         outputs['plot'] = str(_plot(result, config, args.plot))
+    return _finish(args, summary, outputs, 'summary.json', _report)
+
+
+def _finish(args: argparse.Namespace, document: dict, outputs: dict, name: str,
+            report) -> int:
+    """Add the outputs to the document, write it as ``--out``/``name``, print it."""
     if outputs:
-        summary['outputs'] = outputs
-        if args.out:
-            (Path(args.out) / 'summary.json').write_text(json.dumps(summary, indent=2) + '\n',
-                                                         encoding='utf-8')
+        document['outputs'] = outputs
+    if args.out:
+        (Path(args.out) / name).write_text(json.dumps(document, indent=2) + '\n',
+                                           encoding='utf-8')
     if args.json:
-        print_json(summary)
+        print_json(document)
     else:
-        sys.stdout.write(_report(summary))
+        sys.stdout.write(report(document))
     return EXIT_OK
 
 
@@ -188,16 +194,7 @@ def _run_sweep(args: argparse.Namespace, config) -> int:
     if args.plot:
         from agas_guidance.montecarlo.plots import plot_sweep
         outputs['plot'] = str(plot_sweep(table, args.plot))
-    if outputs:
-        table['outputs'] = outputs
-    if args.out:
-        (Path(args.out) / 'sweep.json').write_text(json.dumps(table, indent=2) + '\n',
-                                                   encoding='utf-8')
-    if args.json:
-        print_json(table)
-    else:
-        sys.stdout.write(_sweep_report(table))
-    return EXIT_OK
+    return _finish(args, table, outputs, 'sweep.json', _sweep_report)
 
 
 def _sweep_report(t: dict) -> str:
