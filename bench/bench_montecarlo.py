@@ -4,6 +4,7 @@
         [--graph-drops 3] [--rss-runs 10000] [--skip-graph] [--skip-rss]
     ros_ws/scripts/with_env.sh python bench/bench_montecarlo.py --profile [--runs 600]
     ros_ws/scripts/with_env.sh python bench/bench_montecarlo.py --backend [--backend-runs 100000]
+    ros_ws/scripts/with_env.sh python bench/bench_montecarlo.py --steps [--runs 600]
 
 Prints, for the default config (``montecarlo_paper.yaml``, seed 2001):
 
@@ -26,6 +27,11 @@ RSS of the client process alone (the one that runs ``agas montecarlo``: with the
 flies chunks, with Dask it hosts the scheduler) and of its process tree, sampled every 50 ms;
 the two files must hold the same rows (checked). Targets (issue 13): client peak <= 1 GiB for
 100,000 drops through the LocalCluster, its throughput within 20 % of the pool's.
+
+``--steps``: the step-size convergence of the study: the ``--runs`` drops flown with
+integration steps 0.025-0.5 s (a sweep of ``scenario.sim.step_s``, common random numbers):
+CEP, mean miss and inputs per step, and per drop the change of the miss and of the impact
+against the finest step (median, 95 %, largest), the wall time per step.
 
 Targets (issue 6): 600 drops <= 5 s on 2 cores; batch >= 100x faster per drop than the graph;
 peak RSS for 10,000 drops <= 2 GiB. The machine is shared: the load average is printed with
@@ -190,6 +196,34 @@ def bench_backend(runs: int) -> None:
           f"rows: {'yes' if same else 'NO'}")
 
 
+STEPS = (0.025, 0.05, 0.1, 0.2, 0.5)
+
+
+def bench_steps(runs: int) -> None:
+    import tempfile
+    doc = config(runs).to_doc()
+    doc['sweep'] = {'factors': [{'factor': 'scenario.sim.step_s', 'values': list(STEPS)}]}
+    print(f'== step-size convergence, {runs} drops (common random numbers; reference '
+          f'{STEPS[0]} s)')
+    with tempfile.TemporaryDirectory() as tmp:
+        table = mc.run_sweep(mc.config_from_dict(doc), workers=2, out=tmp)
+        results = [mc.read_result(Path(tmp) / f'cell_{k:03d}' / mc.DROPS_FILE)
+                   for k in range(len(STEPS))]
+    ref = results[0]
+    print('| step | CEP | mean miss | inputs mean / max | per-drop |miss change| median / 95 % '
+          '/ max | impact shift median / max | inputs changed |')
+    print('|---|---|---|---|---|---|---|')
+    for step, cell, r in zip(STEPS, table['cells'], results, strict=True):
+        dmiss = np.abs(r.miss_m - ref.miss_m)
+        shift = np.linalg.norm(r.impact_enu_m[:, :2] - ref.impact_enu_m[:, :2], axis=1)
+        changed = float((r.control_inputs != ref.control_inputs).mean())
+        print(f"| {step:g} s | {cell['cep_m']:.1f} m | {cell['mean_miss_m']:.1f} m | "
+              f"{cell['mean_inputs']:.1f} / {cell['max_inputs']} | {np.median(dmiss):.2f} / "
+              f"{np.percentile(dmiss, 95):.2f} / {dmiss.max():.2f} m | "
+              f"{np.median(shift):.2f} / {shift.max():.2f} m | {changed:.0%} |")
+    print(f"(wall for the whole sweep: {table['wall_s']:.0f} s; load {load()})")
+
+
 def bench_profile(runs: int) -> None:
     import cProfile
     import io
@@ -233,6 +267,7 @@ def main() -> None:
     ap.add_argument('--backend', action='store_true',
                     help='pool vs Dask LocalCluster, --backend-runs drops streamed to Parquet')
     ap.add_argument('--backend-runs', type=int, default=100_000)
+    ap.add_argument('--steps', action='store_true', help='step-size convergence of --runs drops')
     ap.add_argument('--rss-child', type=int, help=argparse.SUPPRESS)
     ap.add_argument('--backend-child', help=argparse.SUPPRESS)
     ap.add_argument('--backend-out', help=argparse.SUPPRESS)
@@ -243,10 +278,12 @@ def main() -> None:
     if args.backend_child:
         backend_child(args.backend_runs, args.backend_child, args.backend_out)
         return
-    if args.profile or args.backend:
+    if args.profile or args.backend or args.steps:
         print(f'{os.cpu_count()} CPUs, load {load()}')
         if args.profile:
             bench_profile(args.runs)
+        if args.steps:
+            bench_steps(args.runs)
         if args.backend:
             bench_backend(args.backend_runs)
         return
