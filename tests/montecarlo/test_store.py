@@ -37,7 +37,9 @@ def test_a_stored_study_reads_back_as_flown(reference, tmp_path):
     assert mc.summarize(again)['cep_m'] == mc.summarize(reference)['cep_m']
 
 
-def test_resuming_flies_only_the_missing_drops(reference, tmp_path):
+@pytest.mark.parametrize('backend', [{'workers': 2}, {'scheduler': 'local:2'}],
+                         ids=['pool', 'dask'])
+def test_resuming_flies_only_the_missing_drops(reference, tmp_path, backend):
     cfg = reference.config
     store = mc.StudyStore(tmp_path / 's', cfg)
     for part in (range(0, 5), range(9, 12)):                       # an interrupted run
@@ -45,7 +47,7 @@ def test_resuming_flies_only_the_missing_drops(reference, tmp_path):
     resumed = mc.StudyStore(tmp_path / 's', cfg, resume=True)
     assert resumed.resumed == 8
     landed = []
-    r = mc.run_montecarlo(cfg, workers=2, chunk_size=3, store=resumed, progress=landed.append)
+    r = mc.run_montecarlo(cfg, chunk_size=3, store=resumed, progress=landed.append, **backend)
     assert landed[0] > 8 and landed[-1] == 16                      # counted from 8 on
     assert np.array_equal(r.miss_m, reference.miss_m)
     whole = tmp_path / 'w'

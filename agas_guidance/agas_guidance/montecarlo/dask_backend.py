@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import logging
 import os
+import time
 from collections.abc import Iterator
 
 import numpy as np
@@ -45,12 +46,23 @@ def parse_scheduler(spec: str) -> tuple[str, int | None]:
     return spec, None
 
 
+#: Seconds between two progress events of a chunk, at least (each is a message to the
+#: scheduler and on to the client; the last count is always sent with the result).
+EVENT_PERIOD_S = 0.5
+
+
 def _task(config: MonteCarloConfig, indices, chunk: int) -> dict:
     """A chunk on a Dask worker, its progress published as events."""
     from distributed import get_worker
     worker = get_worker()
-    return run_chunk(config, indices,
-                     lambda n: worker.log_event(PROGRESS_TOPIC, (chunk, int(n))))
+    last = [time.monotonic()]
+
+    def report(n: int) -> None:
+        now = time.monotonic()
+        if now - last[0] >= EVENT_PERIOD_S:
+            last[0] = now
+            worker.log_event(PROGRESS_TOPIC, (chunk, int(n)))
+    return run_chunk(config, indices, report)
 
 
 class DaskBackend:
