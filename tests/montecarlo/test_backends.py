@@ -58,7 +58,7 @@ def test_a_killed_worker_costs_a_retry_not_a_drop(reference):
     back once, as the reference flew it."""
     from distributed import Client, LocalCluster
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                      dashboard_address=None) as cluster, Client(cluster) as client:
+                      dashboard_address=':0') as cluster, Client(cluster) as client:
         pids = client.run(os.getpid)
         victim = next(iter(pids.values()))
         killed = []

@@ -81,8 +81,10 @@ class DaskBackend:
         from distributed import Client, LocalCluster
         import dask.config
         if self.target == 'local':
+            # The scheduler serves HTTP (health, metrics; the dashboard only with bokeh) in
+            # any case: on a free port, so that two clusters on one machine do not collide.
             self.cluster = LocalCluster(n_workers=self.n_local, threads_per_worker=1,
-                                        processes=True, dashboard_address=None,
+                                        processes=True, dashboard_address=':0',
                                         silence_logs=logging.ERROR)
             self.client = Client(self.cluster)
             return self
