@@ -3,8 +3,10 @@
 Modules: :mod:`.config` (the validated config, its distributions, freezing a factor),
 :mod:`.wind_pairs` (the synthetic forecast / actual winds), :mod:`.drops` (seeds, sampling,
 drops as scenario files), :mod:`.runner` (chunks of the batch engine, the process pool),
-:mod:`.statistics` (statistics, sensitivity, summary, CSV, sample tracks), :mod:`.plots`.
-The names below are the public API.
+:mod:`.dask_backend` (the same chunks on a Dask cluster), :mod:`.store` (per-drop rows
+streamed to Parquet, resumable studies), :mod:`.sweep` (a grid of one or two factors on
+common random numbers), :mod:`.statistics` (statistics, sensitivity, summary, CSV, sample
+tracks), :mod:`.plots`. The names below are the public API.
 
 The paper (Dellicker, Benney & Brown, J. Aircraft 38(5), 2001, "Monte Carlo"; ``agas.md`` §3)
 randomised six factors per run: (1) the planned ("forecast") wind file against the "actual"
@@ -53,15 +55,20 @@ from .config import (DRAWS, FACTORS, FROZEN, SCHEMA, WIND_FIELDS, Distribution,
                      MonteCarloConfig, MonteCarloError, config_from_dict, constant,
                      default_config_path, distribution_of, freeze, load_config)
 from .drops import VALUE_COLUMNS, McDrop, drop_seed, sample_drops, scenario_document, write_drop
-from .runner import MAX_CHUNK, MonteCarloResult, chunks_of, run_montecarlo
+from .dask_backend import parse_scheduler
+from .runner import MAX_CHUNK, MonteCarloResult, chunks_of, run_chunk, run_montecarlo
 from .statistics import (CSV_COLUMNS, FT_M, miss_statistics, one_at_a_time, sample_tracks,
                          sensitivity, summarize, write_csv)
+from .store import DROPS_FILE, PARQUET_COLUMNS, StudyStore, read_result, study_identity
+from .sweep import SWEEP_COLUMNS, run_sweep, sweep_cells, write_sweep_csv
 from .wind_pairs import wind_pair
 
-__all__ = ['CSV_COLUMNS', 'DRAWS', 'FACTORS', 'FROZEN', 'FT_M', 'MAX_CHUNK', 'SCHEMA',
-           'VALUE_COLUMNS', 'WIND_FIELDS', 'Distribution', 'McDrop', 'MonteCarloConfig',
-           'MonteCarloError', 'MonteCarloResult', 'chunks_of', 'config_from_dict', 'constant',
-           'default_config_path', 'distribution_of', 'drop_seed', 'freeze', 'load_config',
-           'miss_statistics', 'one_at_a_time', 'run_montecarlo', 'sample_drops',
-           'sample_tracks', 'scenario_document', 'sensitivity', 'summarize', 'wind_pair',
-           'write_csv', 'write_drop']
+__all__ = ['CSV_COLUMNS', 'DRAWS', 'DROPS_FILE', 'FACTORS', 'FROZEN', 'FT_M', 'MAX_CHUNK',
+           'PARQUET_COLUMNS', 'SCHEMA', 'SWEEP_COLUMNS', 'VALUE_COLUMNS', 'WIND_FIELDS',
+           'Distribution', 'McDrop', 'MonteCarloConfig', 'MonteCarloError', 'MonteCarloResult',
+           'StudyStore', 'chunks_of', 'config_from_dict', 'constant', 'default_config_path',
+           'distribution_of', 'drop_seed', 'freeze', 'load_config', 'miss_statistics',
+           'one_at_a_time', 'parse_scheduler', 'read_result', 'run_chunk', 'run_montecarlo',
+           'run_sweep', 'sample_drops', 'sample_tracks', 'scenario_document', 'sensitivity',
+           'study_identity', 'summarize', 'sweep_cells', 'wind_pair', 'write_csv', 'write_drop',
+           'write_sweep_csv']

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from pathlib import Path
 
@@ -21,8 +22,17 @@ def add_parser(sub) -> None:
     p.add_argument('--runs', type=int, metavar='N', help="number of drops (default: the "
                    "config's)")
     p.add_argument('--seed', type=int, metavar='N', help="root seed (default: the config's)")
-    p.add_argument('--workers', type=int, default=1, metavar='N',
-                   help='processes flying drops at once (default 1)')
+    p.add_argument('--workers', type=int, default=len(os.sched_getaffinity(0)), metavar='N',
+                   help="processes flying drops at once with the local pool (default: this "
+                        "machine's cores, %(default)s); the results do not depend on it")
+    p.add_argument('--scheduler', metavar='SPEC',
+                   help='fly the chunks on Dask instead of the local process pool: local[:N] '
+                        '(a LocalCluster of N worker processes, N default: the cores) or '
+                        'tcp://HOST:PORT (a running dask scheduler)')
+    p.add_argument('--chunk-size', type=int, metavar='N',
+                   help='drops per chunk of the batch engine (default: split the runs evenly '
+                        'over the workers, at most 600 a chunk); the results do not depend '
+                        'on it')
     p.add_argument('--navigation', choices=('raw', 'kalman'),
                    help="override the config's navigation mode")
     p.add_argument('--freeze', action='store_true',
@@ -30,10 +40,21 @@ def add_parser(sub) -> None:
                         'nominal value (one-at-a-time sensitivity)')
     p.add_argument('--export', metavar='I', type=int, nargs='+', default=[],
                    help='with --out: write drops I ... as scenario files for agas drop')
+    p.add_argument('--sweep', nargs='*', metavar='FACTOR=GRID',
+                   help="fly the drops over a grid of one or two factors (common random "
+                        "numbers) and report CEP, mean miss and inputs per cell: the config's "
+                        'sweep block, or FACTOR=V1,V2,... / FACTOR=LOW:HIGH:COUNT, e.g. '
+                        'wind.forecast_age_h=0:6:7')
     p.add_argument('--json', action='store_true', help='print one JSON object')
-    p.add_argument('--plot', metavar='PNG', help='write the four-panel figure')
-    p.add_argument('--out', metavar='DIR', help='write summary.json, drops.csv, config.yaml '
-                   'and montecarlo.png (and exported drops) into DIR')
+    p.add_argument('--plot', metavar='PNG', help='write the four-panel figure (with --sweep: '
+                   'a line plot over one factor, a heat map over two)')
+    p.add_argument('--out', metavar='DIR', help='stream the per-drop rows into '
+                   'DIR/drops.parquet as chunks finish, then write summary.json, drops.csv, '
+                   'config.yaml and montecarlo.png (and exported drops) into DIR; DIR must '
+                   'not hold a study yet')
+    p.add_argument('--resume', action='store_true',
+                   help='with --out: complete the interrupted study in DIR (same config, '
+                        'runs and seed), flying only the drops not written yet')
     p.set_defaults(func=run)
 
 
@@ -42,28 +63,63 @@ def run(args: argparse.Namespace) -> int:
 
     if args.workers < 1:
         raise CliError(f'--workers = {args.workers}; allowed: an integer >= 1')
+    if args.chunk_size is not None and args.chunk_size < 1:
+        raise CliError(f'--chunk-size = {args.chunk_size}; allowed: an integer >= 1')
     if args.export and not args.out:
         raise CliError('--export needs --out DIR (where to write the scenario files)')
+    if args.resume and not args.out:
+        raise CliError('--resume needs --out DIR (the study to complete)')
+    if args.sweep is not None and (args.freeze or args.export):
+        raise CliError(f"--sweep: not with {'--freeze' if args.freeze else '--export'}")
     try:
+        if args.scheduler is not None:
+            mc.parse_scheduler(args.scheduler)
         config = mc.load_config(args.config or mc.default_config_path())
-        if args.runs is not None or args.seed is not None or args.navigation is not None:
-            config = mc.config_from_dict(config.to_doc(), runs=args.runs, seed=args.seed,
+        if args.runs is not None or args.seed is not None or args.navigation is not None \
+                or args.sweep:
+            doc = config.to_doc()
+            if args.sweep:
+                doc['sweep'] = {'factors': [_sweep_axis(item) for item in args.sweep]}
+            config = mc.config_from_dict(doc, runs=args.runs, seed=args.seed,
                                          navigation=args.navigation)
+        if args.sweep == [] and not config.sweep:
+            raise CliError('--sweep: the config has no sweep block; name the factors, e.g. '
+                           '--sweep wind.forecast_age_h=0:6:7')
+        if args.sweep is not None:
+            mc.sweep_cells(config)                      # every cell valid before flying
     except mc.MonteCarloError as exc:
         raise CliError(str(exc)) from None
+    if args.sweep is not None:
+        return _run_sweep(args, config)
     bad = [i for i in args.export if not 0 <= i < config.runs]
     if bad:
         raise CliError(f'--export {bad[0]}: no such drop; allowed: 0 ... {config.runs - 1}')
 
-    bar = _progress_bar(config.runs, quiet=args.json)
+    store = None
     try:
-        result = mc.run_montecarlo(config, workers=args.workers,
-                                   progress=None if bar is None else _updater(bar))
-        oat = mc.one_at_a_time(config, args.workers, result) if args.freeze else None
-    finally:
-        if bar is not None:
-            bar.close()
+        if args.out:
+            store = mc.StudyStore(args.out, config, resume=args.resume)
+        bar = _progress_bar(config.runs, quiet=args.json,
+                            initial=0 if store is None else store.resumed)
+        try:
+            result = mc.run_montecarlo(config, workers=args.workers, chunk_size=args.chunk_size,
+                                       progress=None if bar is None else _updater(bar),
+                                       scheduler=args.scheduler, store=store)
+            oat = mc.one_at_a_time(config, args.workers, result) if args.freeze else None
+        finally:
+            if bar is not None:
+                bar.close()
+    except mc.MonteCarloError as exc:
+        raise CliError(str(exc)) from None
+    except KeyboardInterrupt:
+        if store is not None:
+            sys.stderr.write(f'agas montecarlo: interrupted; {store.written_indices().size} of '
+                             f'{config.runs} drops are in {args.out}: complete them with '
+                             '--resume\n')
+        raise
     summary = mc.summarize(result)
+    if store is not None and args.resume:
+        summary['resumed_drops'] = store.resumed
     if oat is not None:
         summary['one_at_a_time'] = oat
     outputs = {}
@@ -71,25 +127,101 @@ def run(args: argparse.Namespace) -> int:
         outputs = _write_outputs(Path(args.out), config, result, summary, args.export)
     if args.plot:
         outputs['plot'] = str(_plot(result, config, args.plot))
+    return _finish(args, summary, outputs, 'summary.json', _report)
+
+
+def _finish(args: argparse.Namespace, document: dict, outputs: dict, name: str,
+            report) -> int:
+    """Add the outputs to the document, write it as ``--out``/``name``, print it."""
     if outputs:
-        summary['outputs'] = outputs
-        if args.out:
-            (Path(args.out) / 'summary.json').write_text(json.dumps(summary, indent=2) + '\n',
-                                                         encoding='utf-8')
+        document['outputs'] = outputs
+    if args.out:
+        (Path(args.out) / name).write_text(json.dumps(document, indent=2) + '\n',
+                                           encoding='utf-8')
     if args.json:
-        print_json(summary)
+        print_json(document)
     else:
-        sys.stdout.write(_report(summary))
+        sys.stdout.write(report(document))
     return EXIT_OK
 
 
-def _progress_bar(total: int, quiet: bool):
-    """A tqdm bar on stderr when it is a terminal and --json is not given, else None."""
+def _grid_value(text: str):
+    """A grid value typed on the command line: a number, true/false, else a name."""
+    if text in ('true', 'false'):
+        return text == 'true'
+    try:
+        return float(text)
+    except ValueError:
+        return text
+
+
+def _sweep_axis(item: str) -> dict:
+    """``FACTOR=V1,V2,...`` or ``FACTOR=LOW:HIGH:COUNT`` -> a sweep.factors entry (validated
+    with the config)."""
+    factor, sep, grid = item.partition('=')
+    if not sep or not factor or not grid:
+        raise CliError(f'--sweep {item!r}: must be FACTOR=V1,V2,... or FACTOR=LOW:HIGH:COUNT')
+    parts = grid.split(':')
+    if len(parts) == 3:
+        try:
+            low, high, count = float(parts[0]), float(parts[1]), int(parts[2])
+        except ValueError:
+            raise CliError(f'--sweep {item!r}: LOW:HIGH:COUNT must be two numbers and an '
+                           'integer') from None
+        return {'factor': factor, 'low': low, 'high': high, 'count': count}
+    return {'factor': factor, 'values': [_grid_value(v) for v in grid.split(',')]}
+
+
+def _run_sweep(args: argparse.Namespace, config) -> int:
+    from agas_guidance import montecarlo as mc
+
+    cells = len(mc.sweep_cells(config))
+    bar = _progress_bar(cells * config.runs, quiet=args.json)
+    try:
+        table = mc.run_sweep(config, workers=args.workers, chunk_size=args.chunk_size,
+                             progress=None if bar is None else _updater(bar),
+                             scheduler=args.scheduler, out=args.out, resume=args.resume)
+    except mc.MonteCarloError as exc:
+        raise CliError(str(exc)) from None
+    finally:
+        if bar is not None:
+            bar.close()
+    outputs = {}
+    if args.out:
+        out = Path(args.out)
+        outputs['csv'] = str(mc.write_sweep_csv(table, out / 'sweep.csv'))
+        outputs['json'] = str(out / 'sweep.json')
+    if args.plot:
+        from agas_guidance.montecarlo.plots import plot_sweep
+        outputs['plot'] = str(plot_sweep(table, args.plot))
+    return _finish(args, table, outputs, 'sweep.json', _sweep_report)
+
+
+def _sweep_report(t: dict) -> str:
+    names = t['factors']
+    lines = [f"sweep of {t['name']}: {len(t['cells'])} cells x {t['runs']} drops, seed "
+             f"{t['seed']} (common random numbers), {t['wall_s']:.1f} s",
+             ''.join(f'{n:>24s}' for n in names)
+             + f"{'CEP m':>8s}{'mean m':>8s}{'p95 m':>8s}{'inputs':>8s}{'max':>5s}{'>budget':>9s}"]
+    for c in t['cells']:
+        lines.append(''.join(f"{(f'{v:g}' if isinstance(v, float) else str(v)):>24s}"
+                             for v in c['values'].values())
+                     + f"{c['cep_m']:>8.1f}{c['mean_miss_m']:>8.1f}{c['p95_miss_m']:>8.0f}"
+                       f"{c['mean_inputs']:>8.1f}{c['max_inputs']:>5d}"
+                       f"{c['frac_over_budget']:>9.1%}")
+    for key, value in t.get('outputs', {}).items():
+        lines.append(f'{key}: {value}')
+    return '\n'.join(lines) + '\n'
+
+
+def _progress_bar(total: int, quiet: bool, initial: int = 0):
+    """A tqdm bar on stderr (drops landed, drops/s, ETA) when it is a terminal and --json is
+    not given, else None; ``initial``: drops already written (a resumed study)."""
     if quiet or not sys.stderr.isatty():
         return None
     from tqdm import tqdm
-    return tqdm(total=total, unit='drop', desc='drops landed', file=sys.stderr,
-                dynamic_ncols=True)
+    return tqdm(total=total, initial=initial, unit='drop', desc='drops landed',
+                file=sys.stderr, dynamic_ncols=True)
 
 
 def _updater(bar):
@@ -113,6 +245,7 @@ def _write_outputs(out: Path, config, result, summary: dict, export: list[int]) 
     (out / 'config.yaml').write_text(yaml.safe_dump(config.to_doc(), sort_keys=False),
                                      encoding='utf-8')
     files = {'summary': str(out / 'summary.json'), 'config': str(out / 'config.yaml'),
+             'parquet': str(out / mc.DROPS_FILE),
              'csv': str(mc.write_csv(result, out / 'drops.csv')),
              'plot': str(_plot(result, config, out / 'montecarlo.png'))}
     if export:
