@@ -1,0 +1,220 @@
+"""Online wind estimation from GPS ground velocity, vectorised over drops (pure core).
+
+A round canopy has no air-data sensor. What it has is the GPS ground velocity V_G and the
+knowledge of its own drive: eq. 5 of the AGAS paper, V_G = V_A + V_W, gives the wind as
+
+    V_W = V_G,h - V_A,h,   V_A,h = g_c |d| w_d R(psi) d / |d|
+
+where the air-relative horizontal velocity V_A,h is what the vented risers make the canopy
+fly: at steady state one fully vented riser gives the glide ratio g_c
+(:mod:`agas_sim.core.dynamics`, eq. 17 reconstructed), ``d`` is the body-frame riser drive of
+the reported valves (:func:`agas_sim.core.dynamics.riser_drive`, fully contracted or fully
+vented), psi the compass heading and w_d the steady descent rate at the altitude
+(:func:`agas_sim.core.dynamics.steady_descent_rate`, eq. 10). With all risers pressurised the
+canopy drifts: V_A,h = 0.
+
+**Filter.** Per drop a two-state Kalman filter, state w = (east, north) wind at the canopy,
+m/s, a random walk (the canopy descends through the wind's altitude structure):
+F = I, Q = q^2 dt I with q = ``process_sigma`` (m/s per sqrt(s)), z = V_G,h - V_A,h with
+R = (reported GPS velocity sigma^2 + ``model_sigma``^2) I. After a valve change the drive is
+in transit (actuator time constants 0.8-1.5 s, apparent-mass lag ~1 s), so the update is
+skipped for ``settle_s``; the filter only predicts. Initial state: the forecast at the first
+fix, with ``forecast_sigma`` per component. The filters are the textbook equations vectorised
+over drops (:class:`agas_guidance.navigation.BatchKalman`) and are checked step by step against
+filterpy's ``KalmanFilter`` (tests/guidance/test_wind_estimation.py).
+
+**Forecast error by layer.** The innovation that matters for guidance is the forecast's error
+e(z) = w(z) - w_forecast(z). Each update adds e at the estimated altitude to its layer
+(``layer_m`` thick) mean. The wind still below the canopy is predicted as
+
+    w_pred(z) = w_forecast(z) + rho(z) e_ref,   rho(z) = exp(-|z_ref - z| / L)
+
+with e_ref the mean error of the current layer (the lowest one observed) at its mean altitude
+z_ref, and variance per component sigma_f^2 (1 - rho^2) + rho^2 P. This is the conditional
+mean of a first-order Gauss-Markov error along altitude with correlation length
+L = ``correlation_length_m`` (the form :mod:`agas_guidance.montecarlo.wind_pairs` draws); by
+its Markov property the layers above the current one add nothing for the wind below. The
+correlation model and its length are assumptions: a real forecast error has several scales
+(in the Monte Carlo config 200 m unresolved layers on top of a 600 m forecast error).
+
+Convention: the wind is the air's velocity in ENU (REP-103 "blowing toward"), as in every
+wind table of the project.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from agas_sim.core.altitude_tables import AltitudeTable
+from agas_sim.core.dynamics import PlantParams, drive_to_enu, riser_drive, steady_descent_rate
+
+from .navigation import BatchKalman
+
+#: Process noise of the wind random walk, m/s per sqrt(s) [chosen: a canopy descending at
+#: ~6 m/s through 2 m/s layers of 200 m sees sqrt(2 sigma^2 w_d / L) ~ 0.5].
+PROCESS_SIGMA = 0.5
+#: Drive-model error added to the GPS velocity noise, m/s [chosen].
+MODEL_SIGMA_MPS = 0.5
+#: Prior spread of the forecast wind per component, m/s [chosen: the Monte Carlo forecast
+#: errors of a few hours' age].
+FORECAST_SIGMA_MPS = 2.5
+#: Updates skipped after a valve change, s (actuators 0.8-1.5 s, apparent mass ~1 s).
+SETTLE_S = 4.0
+
+
+@dataclass(frozen=True)
+class WindEstimatorParams:
+    """Constants of the wind estimator (module docstring)."""
+
+    correlation_length_m: float = 300.0
+    layer_m: float = 100.0
+    process_sigma: float = PROCESS_SIGMA
+    model_sigma_mps: float = MODEL_SIGMA_MPS
+    forecast_sigma_mps: float = FORECAST_SIGMA_MPS
+    settle_s: float = SETTLE_S
+
+    def __post_init__(self):
+        for name in self.__dataclass_fields__:
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value >= 0.0) or (
+                    name in ('correlation_length_m', 'layer_m') and value <= 0.0):
+                raise ValueError(f'{name} = {value!r}: must be a finite number > 0'
+                                 if name in ('correlation_length_m', 'layer_m') else
+                                 f'{name} = {value!r}: must be a finite number >= 0')
+
+
+def air_velocity_en(plant: PlantParams, vented: np.ndarray, yaw: np.ndarray,
+                    altitude_m: np.ndarray, glide_ratio: np.ndarray) -> np.ndarray:
+    """Steady air-relative horizontal velocity (n, 2), m/s, the reported valves give: g_c d w_d
+    rotated into ENU by the heading (module docstring; eqs 10, 17)."""
+    drive = riser_drive(vented, (~vented).astype(float), plant.dual_input_factor)   # (n, 2)
+    enu = drive_to_enu(drive.T, np.cos(yaw), np.sin(yaw)).T
+    w_d = steady_descent_rate(plant, np.maximum(altitude_m, 0.0))
+    return enu * (glide_ratio * w_d)[:, None]
+
+
+class WindEstimator:
+    """Wind at the canopy and the forecast error by altitude layer, n drops.
+
+    Parameters
+    ----------
+    params : WindEstimatorParams
+    forecast : AltitudeTable
+        The forecast wind (east, north) of each drop (e.g. a
+        :class:`~agas_sim.core.wind.WindTable`).
+    plant : PlantParams
+        The drops' plant parameters (mass, drag area, dual-input factor) as planned.
+    glide_ratio : ndarray (n,)
+        Glide ratio of one vented riser (the canopy's ``control_glide_ratio``).
+    dt : float
+        Update interval, s.
+    top_m : float
+        Highest altitude of the layer table, m.
+    """
+
+    def __init__(self, params: WindEstimatorParams, forecast: AltitudeTable, plant: PlantParams,
+                 glide_ratio: np.ndarray, dt: float, top_m: float):
+        self.params = params
+        self.forecast = forecast
+        self.plant = plant
+        self.glide_ratio = np.asarray(glide_ratio, dtype=float)
+        self.dt = dt
+        n = plant.n
+        self.n = n
+        self.kf = BatchKalman(np.zeros((n, 2)), np.zeros((n, 2, 2)))
+        self.started = np.zeros(n, bool)
+        self._f = np.eye(2)
+        self._q = (params.process_sigma ** 2 * dt) * np.eye(2)
+        self._h = np.eye(2)
+        layers = int(np.ceil(top_m / params.layer_m)) + 1
+        self.layer_sum = np.zeros((n, layers, 2))
+        self.layer_alt_sum = np.zeros((n, layers))
+        self.layer_count = np.zeros((n, layers), int)
+        self.ref_error = np.zeros((n, 2))           #: e_ref, m/s
+        self.ref_altitude_m = np.full(n, np.nan)    #: z_ref, m
+        self._since_change = np.full(n, np.inf)
+        self._last_vented = np.zeros((n, 4), bool)
+
+    @property
+    def wind_en(self) -> np.ndarray:
+        """Current estimate (n, 2), m/s (NaN before the first fix)."""
+        return np.where(self.started[:, None], self.kf.x, np.nan)
+
+    @property
+    def covariance(self) -> np.ndarray:
+        """Covariance of :attr:`wind_en`, (n, 2, 2), m^2/s^2."""
+        return self.kf.P
+
+    def update(self, velocity_enu: np.ndarray, ok: np.ndarray, altitude_m: np.ndarray,
+               yaw: np.ndarray, vented: np.ndarray, velocity_sigma_mps: np.ndarray) -> None:
+        """One epoch: predict, then (valid fix, valves settled) update with the GPS velocity.
+
+        ``vented`` (n, 4): the valves the actuators last reported; ``velocity_sigma_mps``
+        (n, 3) as the GPS reports it.
+        """
+        changed = (vented != self._last_vented).any(axis=1)
+        self._since_change = np.where(changed, 0.0, self._since_change + self.dt)
+        self._last_vented = vented.copy()
+        alt = np.where(np.isfinite(altitude_m), altitude_m, 0.0)
+        started = np.flatnonzero(self.started)
+        self.kf.predict(self._f, self._q, started)
+        first = ok & ~self.started
+        if first.any():
+            rows = np.flatnonzero(first)
+            self.kf.x[rows] = self.forecast.take(rows).at(alt[rows])
+            self.kf.P[rows] = self.params.forecast_sigma_mps ** 2 * np.eye(2)
+            self.started[rows] = True
+        use = ok & ~first & (self._since_change >= self.params.settle_s)
+        if use.any():
+            rows = np.flatnonzero(use)
+            air = air_velocity_en(_take(self.plant, rows), vented[rows], yaw[rows], alt[rows],
+                                  self.glide_ratio[rows])
+            z = velocity_enu[rows, :2] - air
+            var = velocity_sigma_mps[rows, :2] ** 2 + self.params.model_sigma_mps ** 2
+            r = var[:, :, None] * np.eye(2)
+            self.kf.update(z, self._h, r, rows)
+        self._record_layers(ok & self.started, alt)
+
+    def _record_layers(self, ok: np.ndarray, alt: np.ndarray) -> None:
+        rows = np.flatnonzero(ok)
+        if rows.size == 0:
+            return
+        error = self.kf.x[rows] - self.forecast.take(rows).at(alt[rows])
+        layer = np.clip((alt[rows] // self.params.layer_m).astype(int), 0,
+                        self.layer_count.shape[1] - 1)
+        self.layer_sum[rows, layer] += error
+        self.layer_alt_sum[rows, layer] += alt[rows]
+        self.layer_count[rows, layer] += 1
+        count = self.layer_count[rows, layer]
+        self.ref_error[rows] = self.layer_sum[rows, layer] / count[:, None]
+        self.ref_altitude_m[rows] = self.layer_alt_sum[rows, layer] / count
+
+    def layer_errors(self) -> np.ndarray:
+        """Mean forecast error per layer (n, layers, 2), m/s; NaN where none observed."""
+        with np.errstate(invalid='ignore', divide='ignore'):
+            return np.where(self.layer_count[..., None] > 0,
+                            self.layer_sum / self.layer_count[..., None], np.nan)
+
+    def correlation(self, altitude_m: np.ndarray, rows=slice(None)) -> np.ndarray:
+        """rho(z) = exp(-|z_ref - z| / L) for altitudes (m,) of the drops ``rows``; 0 before
+        the first estimate."""
+        ref = self.ref_altitude_m[rows]
+        rho = np.exp(-np.abs(np.nan_to_num(ref) - altitude_m) / self.params.correlation_length_m)
+        return np.where(np.isfinite(ref), rho, 0.0)
+
+    def predicted(self, altitude_m: np.ndarray) -> np.ndarray:
+        """Predicted wind (n, 2), m/s, at altitudes (n,): forecast + rho e_ref."""
+        rho = self.correlation(altitude_m)
+        return self.forecast.at(altitude_m) + rho[:, None] * self.ref_error
+
+    def predicted_variance(self, altitude_m: np.ndarray) -> np.ndarray:
+        """Per-component variance (n,) of :meth:`predicted`, m^2/s^2."""
+        rho = self.correlation(altitude_m)
+        p = 0.5 * (self.kf.P[:, 0, 0] + self.kf.P[:, 1, 1])
+        return self.params.forecast_sigma_mps ** 2 * (1.0 - rho ** 2) + rho ** 2 * p
+
+
+def _take(plant: PlantParams, rows) -> PlantParams:
+    """The plant parameters of the drops ``rows``."""
+    return PlantParams(*(getattr(plant, f)[rows] for f in PlantParams.__dataclass_fields__))
