@@ -25,13 +25,12 @@ from agas_sim.core.message_roundtrip import (compass_yaw_received, fix_received,
                                              truth_received)
 from agas_sim.core.plant import Plant, PlantConfig, make_plant, ns_to_s, period_ns
 
-from .control import BangBangParams
 from .drop_parameters import COMPASS, DYNAMICS, GPS, GUIDANCE, PMA, drop_parameters
 from .drop_parameters import guidance_parameters
 from .navigation import Navigator
 from .planner import Plan, PlanRequest, plan_drops
 from .scenario import Scenario
-from .tracking import TrackingGuidance
+from .tracking import make_guidance
 
 #: Longest flight the engine integrates before giving up, s.
 MAX_FLIGHT_S = 7200.0
@@ -108,9 +107,8 @@ class _Group:
             velocity_sigma[sub] = sigma_received(model.velocity_sigma_mps)
         self.sigmas = (position_sigma, velocity_sigma,
                        np.full(m, sigma_received(self.compass.heading_sigma_rad)))
-        self.guidance = TrackingGuidance(BangBangParams.from_parameters(g),
-                                         plan.trajectory.take(rows), plan.carp_enu_m[rows, 2],
-                                         nav, np.array([p[GUIDANCE]['enabled'] for p in params]))
+        self.guidance = make_guidance([p[GUIDANCE] for p in params], plan.trajectory.take(rows),
+                                      plan.carp_enu_m[rows, 2], nav)
         self.outages = [outage_window_ns(q) for q in gps]
         self.yaw_meas = np.zeros(len(rows))
 
@@ -120,7 +118,9 @@ class _Group:
         g, c = p[GUIDANCE], p[COMPASS]
         return (c['mode'], c['dynamic_fraction'], c['bias_limit_deg'], g['navigation'],
                 g['cone_top_m'], g['cone_ground_m'], g['deadband_m'], g['axis_threshold'],
-                g['origin_latitude_deg'], g['origin_longitude_deg'], g['origin_altitude_m'])
+                g['origin_latitude_deg'], g['origin_longitude_deg'], g['origin_altitude_m'],
+                g['law'], g['input_price_m'], g['wind_correlation_length_m'],
+                g['gas_budget_inputs'])
 
     def epoch(self, t_ns: int, pos, vel, vented, remaining) -> np.ndarray:
         """Measure, estimate, decide: the vent command of the group's drops at ``t_ns``."""

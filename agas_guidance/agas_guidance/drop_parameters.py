@@ -41,7 +41,10 @@ def guidance_parameters(s: Scenario) -> dict:
             'target_enu_m': [float(v) for v in s.target_en], **_origin(s),
             'nav_rate_hz': s.gps_rate_hz, 'step_s': s.step_s, 'cone_top_m': s.cone_top_m,
             'cone_ground_m': s.cone_ground_m, 'deadband_m': s.deadband_m,
-            'axis_threshold': s.axis_threshold, 'command_timeout_s': s.command_timeout_s}
+            'axis_threshold': s.axis_threshold, 'command_timeout_s': s.command_timeout_s,
+            'law': s.law, 'input_price_m': s.input_price_m,
+            'wind_correlation_length_m': s.wind_correlation_length_m,
+            'gas_budget_inputs': s.gas_budget_inputs}
 
 
 def drop_parameters(s: Scenario, carp_enu_m) -> dict[tuple[str, str], dict]:

@@ -91,6 +91,9 @@ class Scenario:
     deadband_m: float
     axis_threshold: float
     command_timeout_s: float
+    law: str
+    input_price_m: float
+    wind_correlation_length_m: float
     gas_budget_inputs: int
     enforce_budget: bool
     step_s: float
@@ -167,6 +170,8 @@ def resolve_scenario(f: ScenarioFields, base_dir: str | Path | None = None) -> S
         guidance_enabled=guidance.enabled, navigation=guidance.navigation,
         cone_top_m=guidance.cone_top_m, cone_ground_m=guidance.cone_ground_m,
         deadband_m=guidance.deadband_m, axis_threshold=guidance.axis_threshold,
-        command_timeout_s=guidance.command_timeout_s,
+        command_timeout_s=guidance.command_timeout_s, law=guidance.law,
+        input_price_m=guidance.input_price_m,
+        wind_correlation_length_m=guidance.wind_correlation_length_m,
         gas_budget_inputs=f.pma.gas_budget_inputs, enforce_budget=f.pma.enforce_budget,
         step_s=f.sim.step_s)

@@ -27,6 +27,7 @@ from .control import (AXIS_THRESHOLD, CONE_GROUND_M, CONE_TOP_M, DEADBAND_M, Ban
 SCENARIO_SCHEMA = 'agas.scenario/1'
 MONTECARLO_SCHEMA = 'agas.montecarlo/1'
 NAV_MODES = ('raw', 'kalman')
+LAWS = ('bang_bang', 'pip')
 #: Lowest release height above the ground, m.
 MIN_RELEASE_M = 100.0
 MAX_RUNS = 1_000_000
@@ -84,6 +85,14 @@ class GuidanceSettings(StrictModel):
     command_timeout_s: float = quantity(5.0, 'actuator watchdog sent with each command: the '
                                         'risers re-pressurise if guidance goes silent (0: '
                                         'off)', 's', ge=0.0, le=3600.0)
+    law: Literal[LAWS] = quantity('bang_bang', "guidance law: 'bang_bang' tracks the plan in "
+                                  "the tolerance cone (the paper); 'pip' steers the predicted "
+                                  'impact point')
+    input_price_m: float = quantity(8.0, "law 'pip': predicted miss an input must gain to be "
+                                    'spent', 'm', ge=0.0, le=10000.0)
+    wind_correlation_length_m: float = quantity(
+        300.0, "law 'pip': altitude over which the measured forecast error fades (Gauss-Markov "
+        'correlation length)', 'm', ge=1.0, le=100000.0)
 
     @model_validator(mode='after')
     def _cone(self):

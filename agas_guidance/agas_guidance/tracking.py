@@ -1,7 +1,10 @@
-"""The guidance computer of n drops: navigation filter + bang-bang law + outage hold.
+"""The guidance computer of n drops: navigation filter + guidance law + outage hold.
 
 The same object runs inside ``guidance_node`` (n = 1) and inside the batch engine (a group of
 drops), so both shells take the same decisions from the same measurements.
+:func:`make_guidance` builds it from guidance_node's parameters for either law:
+:class:`TrackingGuidance` (``bang_bang``, the paper) or
+:class:`~agas_guidance.pip.PipGuidance` (``pip``).
 """
 from __future__ import annotations
 
@@ -9,8 +12,13 @@ import numpy as np
 
 from agas_sim.core.altitude_tables import AltitudeTable
 
+from agas_sim.core.dynamics import PlantParams
+from agas_sim.core.wind import WindTable
+
 from .control import BangBangParams, bang_bang
 from .navigation import Navigator
+from .pip import PipGuidance, PipParams
+from .planner import PlanRequest
 
 
 class TrackingGuidance:
@@ -27,6 +35,8 @@ class TrackingGuidance:
     enabled : ndarray (n,) bool
         False: the drop is flown uncontrolled (all risers kept pressurised).
     """
+
+    law = 'bang_bang'
 
     def __init__(self, params: BangBangParams, plan: AltitudeTable,
                  release_altitude_m: np.ndarray, navigator: Navigator, enabled: np.ndarray):
@@ -64,3 +74,23 @@ class TrackingGuidance:
         vent = np.where(hold[:, None], vented, vent) & self.enabled[:, None]
         self.active = np.where(hold, self.active, active) & self.enabled
         return vent
+
+
+def make_guidance(params: list[dict], plan: AltitudeTable, release_altitude_m: np.ndarray,
+                  navigator: Navigator) -> 'TrackingGuidance | PipGuidance':
+    """The guidance computer of the drops whose guidance_node parameters are ``params`` (one
+    dict per drop; law and law constants shared: those of ``params[0]``)."""
+    p = params[0]
+    enabled = np.array([q['enabled'] for q in params])
+    if p['law'] == 'bang_bang':
+        return TrackingGuidance(BangBangParams.from_parameters(p), plan, release_altitude_m,
+                                navigator, enabled)
+    if p['law'] != 'pip':
+        raise ValueError(f"law = {p['law']!r}: must be one of bang_bang, pip")
+    requests = [PlanRequest.from_parameters(q) for q in params]
+    plant = PlantParams.stack([PlantParams.from_canopy(r.canopy, r.payload_kg, 0.0,
+                                                       r.ground_altitude_m) for r in requests])
+    return PipGuidance(PipParams.from_parameters(p), plan, release_altitude_m, navigator, enabled,
+                       np.array([r.target_en for r in requests]),
+                       WindTable([r.forecast for r in requests]), plant,
+                       np.array([r.canopy.control_glide_ratio for r in requests]))

@@ -13,19 +13,21 @@ vented), psi the compass heading and w_d the steady descent rate at the altitude
 (:func:`agas_sim.core.dynamics.steady_descent_rate`, eq. 10). With all risers pressurised the
 canopy drifts: V_A,h = 0.
 
-**Filter.** Per drop a two-state Kalman filter, state w = (east, north) wind at the canopy,
-m/s, a random walk (the canopy descends through the wind's altitude structure):
-F = I, Q = q^2 dt I with q = ``process_sigma`` (m/s per sqrt(s)), z = V_G,h - V_A,h with
-R = (reported GPS velocity sigma^2 + ``model_sigma``^2) I. After a valve change the drive is
-in transit (actuator time constants 0.8-1.5 s, apparent-mass lag ~1 s), so the update is
-skipped for ``settle_s``; the filter only predicts. Initial state: the forecast at the first
-fix, with ``forecast_sigma`` per component. The filters are the textbook equations vectorised
-over drops (:class:`agas_guidance.navigation.BatchKalman`) and are checked step by step against
-filterpy's ``KalmanFilter`` (tests/guidance/test_wind_estimation.py).
+**Filter.** Per drop a two-state Kalman filter whose state is the forecast's error at the
+canopy, e = w - w_forecast(z) (east, north), m/s: the forecast carries the wind's shear and
+veer, so what is left varies slowly and a random walk fits it (F = I, Q = q^2 dt I with
+q = ``process_sigma``, m/s per sqrt(s)); the measurement is z = V_G,h - V_A,h -
+w_forecast(z) with R = (reported GPS velocity sigma^2 + ``model_sigma``^2) I, and the wind
+estimate is w_forecast(z) + e. (A filter on the wind itself lags behind the shear the
+forecast already knows.) After a valve change the drive is in transit (actuator time
+constants 0.8-1.5 s, apparent-mass lag ~1 s), so the update is skipped for ``settle_s``; the
+filter only predicts. Initial state: e = 0 with ``forecast_sigma`` per component. The filters
+are the textbook equations vectorised over drops
+(:class:`agas_guidance.navigation.BatchKalman`), checked step by step against filterpy's
+``KalmanFilter`` (tests/guidance/test_wind_estimation.py).
 
-**Forecast error by layer.** The innovation that matters for guidance is the forecast's error
-e(z) = w(z) - w_forecast(z). Each update adds e at the estimated altitude to its layer
-(``layer_m`` thick) mean. The wind still below the canopy is predicted as
+**Forecast error by layer.** Each epoch adds the estimate e at the estimated altitude to its
+layer's (``layer_m`` thick) mean. The wind still below the canopy is predicted as
 
     w_pred(z) = w_forecast(z) + rho(z) e_ref,   rho(z) = exp(-|z_ref - z| / L)
 
@@ -133,13 +135,16 @@ class WindEstimator:
         self.layer_count = np.zeros((n, layers), int)
         self.ref_error = np.zeros((n, 2))           #: e_ref, m/s
         self.ref_altitude_m = np.full(n, np.nan)    #: z_ref, m
+        self.altitude_m = np.full(n, np.nan)        #: altitude of the last update, m
         self._since_change = np.full(n, np.inf)
         self._last_vented = np.zeros((n, 4), bool)
 
     @property
     def wind_en(self) -> np.ndarray:
-        """Current estimate (n, 2), m/s (NaN before the first fix)."""
-        return np.where(self.started[:, None], self.kf.x, np.nan)
+        """Current wind estimate (n, 2), m/s: forecast + estimated error at the altitude of the
+        last update (NaN before the first fix)."""
+        alt = np.nan_to_num(self.altitude_m)
+        return np.where(self.started[:, None], self.forecast.at(alt) + self.kf.x, np.nan)
 
     @property
     def covariance(self) -> np.ndarray:
@@ -162,15 +167,15 @@ class WindEstimator:
         first = ok & ~self.started
         if first.any():
             rows = np.flatnonzero(first)
-            self.kf.x[rows] = self.forecast.take(rows).at(alt[rows])
+            self.kf.x[rows] = 0.0
             self.kf.P[rows] = self.params.forecast_sigma_mps ** 2 * np.eye(2)
             self.started[rows] = True
-        use = ok & ~first & (self._since_change >= self.params.settle_s)
+        use = ok & (self._since_change >= self.params.settle_s)
         if use.any():
             rows = np.flatnonzero(use)
             air = air_velocity_en(_take(self.plant, rows), vented[rows], yaw[rows], alt[rows],
                                   self.glide_ratio[rows])
-            z = velocity_enu[rows, :2] - air
+            z = velocity_enu[rows, :2] - air - self.forecast.take(rows).at(alt[rows])
             var = velocity_sigma_mps[rows, :2] ** 2 + self.params.model_sigma_mps ** 2
             r = var[:, :, None] * np.eye(2)
             self.kf.update(z, self._h, r, rows)
@@ -180,7 +185,8 @@ class WindEstimator:
         rows = np.flatnonzero(ok)
         if rows.size == 0:
             return
-        error = self.kf.x[rows] - self.forecast.take(rows).at(alt[rows])
+        self.altitude_m[rows] = alt[rows]
+        error = self.kf.x[rows]
         layer = np.clip((alt[rows] // self.params.layer_m).astype(int), 0,
                         self.layer_count.shape[1] - 1)
         self.layer_sum[rows, layer] += error

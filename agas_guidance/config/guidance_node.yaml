@@ -19,4 +19,8 @@ guidance_node:
     deadband_m: 9.144             # 30 ft [paper]
     axis_threshold: 0.3           # [paper]
     command_timeout_s: 5.0        # PMA watchdog: re-pressurise if guidance goes silent
+    law: bang_bang                # the paper's tracking; pip: predicted-impact guidance
+    input_price_m: 8.0            # pip: predicted miss an input must gain
+    wind_correlation_length_m: 300.0   # pip: fading of the measured forecast error
+    gas_budget_inputs: 25         # pip: inputs it may spend (the PMA budget)
     world_frame: map

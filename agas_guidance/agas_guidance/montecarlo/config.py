@@ -142,18 +142,19 @@ def default_config_path() -> Path:
 
 
 def config_from_dict(doc, runs: int | None = None, seed: int | None = None,
-                     navigation: str | None = None) -> MonteCarloConfig:
+                     navigation: str | None = None, law: str | None = None) -> MonteCarloConfig:
     """Validate a config mapping (:class:`agas_guidance.schemas.MonteCarloFile`); ``runs``,
-    ``seed``, ``navigation`` override the file's."""
+    ``seed``, ``navigation``, ``law`` (the guidance law) override the file's."""
     if isinstance(doc, dict):
         doc = copy.deepcopy(doc)
         for key, value in (('runs', runs), ('seed', seed)):
             if value is not None:
                 doc[key] = value
-        if navigation is not None and isinstance(doc.setdefault('scenario', {}), dict):
-            guidance = doc['scenario'].setdefault('guidance', {})
-            if isinstance(guidance, dict):
-                guidance['navigation'] = navigation
+        for key, value in (('navigation', navigation), ('law', law)):
+            if value is not None and isinstance(doc.setdefault('scenario', {}), dict):
+                guidance = doc['scenario'].setdefault('guidance', {})
+                if isinstance(guidance, dict):
+                    guidance[key] = value
     f = validate(schemas.MonteCarloFile, doc, MonteCarloError)
     try:
         base = resolve_scenario(f.scenario)

@@ -43,6 +43,39 @@ def plot_montecarlo(r: MonteCarloResult, tracks: list[dict], path: str | Path) -
     return path
 
 
+def plot_compare(results: dict[str, MonteCarloResult], path: str | Path) -> Path:
+    """``agas montecarlo --compare --plot``: the impacts of every law on the same drops, each
+    with its CEP circle. Returns the path written."""
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7.5, 7.5))
+    first = next(iter(results.values()))
+    target = np.asarray(first.config.base.target_en)
+    colours = ('tab:orange', 'tab:blue', 'tab:green', 'tab:red')
+    for (law, r), colour in zip(results.items(), colours):
+        rel = r.impact_enu_m[:, :2] - target
+        cep = float(np.median(r.miss_m))
+        ax.plot(rel[:, 0], rel[:, 1], '.', ms=3, color=colour, alpha=0.5)
+        _circle(ax, cep, (0.0, 0.0), color=colour, lw=2.0,
+                label=f'{law}: CEP {cep:.0f} m, inputs {r.control_inputs.mean():.1f} mean / '
+                      f'{r.control_inputs.max()} max')
+    _circle(ax, 50.0, (0.0, 0.0), color='k', lw=1.0, ls='--', label='design goal 50 m')
+    lim = 2.5 * max(float(np.median(r.miss_m)) for r in results.values())
+    ax.set(xlim=(-lim, lim), ylim=(-lim, lim), aspect='equal', xlabel='east of target, m',
+           ylabel='north of target, m',
+           title=f"'{first.config.name}': {first.n} drops, seed {first.config.seed}, same drops")
+    ax.grid(alpha=0.3)
+    ax.legend(loc='upper right', fontsize=8)
+    fig.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
+
+
 def _circle(ax, radius: float, centre, **style) -> None:
     a = np.linspace(0.0, 2.0 * np.pi, 200)
     ax.plot(centre[0] + radius * np.cos(a), centre[1] + radius * np.sin(a), **style)

@@ -95,7 +95,7 @@ def summarize(r: MonteCarloResult) -> dict:
     """The JSON summary: statistics, breakdowns by SA and forecast age, sensitivity."""
     budget = r.config.base.gas_budget_inputs
     out = {'name': r.config.name, 'runs': r.n, 'seed': r.config.seed,
-           'navigation': r.config.base.navigation,
+           'navigation': r.config.base.navigation, 'law': r.config.base.law,
            **miss_statistics(r.miss_m, r.control_inputs, budget),
            'gas_budget_inputs': budget, 'budget_enforced': r.config.base.enforce_budget,
            'mean_impact_enu_m': [float(v) for v in r.impact_enu_m[:, :2].mean(axis=0)],

@@ -1,6 +1,8 @@
-"""guidance_node: planned trajectory, navigation estimate and bang-bang tracking.
+"""guidance_node: planned trajectory, navigation estimate and the guidance law.
 
-Thin shell over :class:`agas_guidance.tracking.TrackingGuidance` (n = 1). At start it plans
+Thin shell over :func:`agas_guidance.tracking.make_guidance` (n = 1): parameter ``law``
+``bang_bang`` (the paper's tracking, default) or ``pip`` (predicted-impact guidance,
+:mod:`agas_guidance.pip`). At start it plans
 the drop from the forecast wind (:func:`agas_guidance.planner.plan_drops`, the plant's own
 equations) and publishes the plan on ``/guidance/plan`` (nav_msgs/Path, latched). Then, at
 every navigation epoch, it takes
@@ -10,7 +12,10 @@ every navigation epoch, it takes
 * the ``/pma/state`` answering its previous command (inputs left, valves),
 
 and publishes one ``/pma/command`` stamped with the epoch (every epoch, also when holding) and
-a ``/guidance/status``. An epoch is processed only when all its inputs are in, so the node
+a ``/guidance/status``; with ``law: pip`` also the wind estimate on ``/guidance/wind``
+(TwistWithCovarianceStamped in the world frame: the air's velocity, REP-103 "blowing
+toward", covariance of the estimate) and the predicted impact point of the neutral action on
+``/guidance/predicted_impact`` (PointStamped, z = 0). An epoch is processed only when all its inputs are in, so the node
 takes the same decisions as the batch engine whatever the message timing; inputs re-sent for
 the last epoch are answered with the same command.
 """
@@ -20,7 +25,7 @@ import math
 
 import numpy as np
 from agas_interfaces.msg import ActuatorCommand, ActuatorState, GuidanceStatus
-from geometry_msgs.msg import PoseStamped, TwistWithCovarianceStamped
+from geometry_msgs.msg import PointStamped, PoseStamped, TwistWithCovarianceStamped
 from nav_msgs.msg import Path
 from rclpy.node import Node
 from sensor_msgs.msg import Imu, NavSatFix, NavSatStatus
@@ -32,7 +37,9 @@ from agas_guidance.control import BangBangParams
 from agas_guidance.navigation import Navigator
 from agas_guidance.planner import PlanRequest, plan_drops
 from agas_guidance.schemas import GuidanceSettings, ReleaseSettings, ScenarioFields
-from agas_guidance.tracking import TrackingGuidance
+from agas_guidance.pip import PipParams
+from agas_guidance.tracking import make_guidance
+from agas_sim.core.pma import PmaSettings
 from agas_sim.core.frames import GeodeticOrigin, quaternion_to_yaw
 from agas_sim.core.message_roundtrip import fix_to_enu
 from agas_sim.core.plant import ns_to_s, period_ns
@@ -63,6 +70,12 @@ PARAMS = (
     Param('deadband_m', 'double', **param_spec(GuidanceSettings, 'deadband_m')),
     Param('axis_threshold', 'double', **param_spec(GuidanceSettings, 'axis_threshold')),
     Param('command_timeout_s', 'double', **param_spec(GuidanceSettings, 'command_timeout_s')),
+    Param('law', 'string', **param_spec(GuidanceSettings, 'law')),
+    Param('input_price_m', 'double', **param_spec(GuidanceSettings, 'input_price_m')),
+    Param('wind_correlation_length_m', 'double',
+          **param_spec(GuidanceSettings, 'wind_correlation_length_m')),
+    Param('gas_budget_inputs', 'integer', **param_spec(PmaSettings, 'gas_budget_inputs',
+                                                       "inputs law 'pip' may spend")),
     Param('world_frame', 'string', 'ENU world frame id of the plan and status'),
 )
 
@@ -71,6 +84,7 @@ def _validate(p: dict) -> None:
     if len(p['target_enu_m']) != 2:
         raise ValueError("parameter 'target_enu_m' needs 2 values [east, north] m")
     BangBangParams.from_parameters(p)
+    PipParams.from_parameters(p)
 
 
 class GuidanceNode(Node):
@@ -84,9 +98,8 @@ class GuidanceNode(Node):
                                       p['origin_altitude_m'])
         plan = plan_drops([PlanRequest.from_parameters(p)], round(p['step_s'] * 1e9))
         self._period_ns = period_ns(p['nav_rate_hz'], "parameter 'nav_rate_hz'")
-        self._guidance = TrackingGuidance(
-            BangBangParams.from_parameters(p), plan.trajectory, plan.carp_enu_m[:, 2],
-            Navigator(p['navigation'], 1, ns_to_s(self._period_ns)), np.array([p['enabled']]))
+        self._guidance = make_guidance([p], plan.trajectory, plan.carp_enu_m[:, 2],
+                                       Navigator(p['navigation'], 1, ns_to_s(self._period_ns)))
 
         self._fixes: dict[int, NavSatFix] = {}
         self._vels: dict[int, TwistWithCovarianceStamped] = {}
@@ -98,6 +111,12 @@ class GuidanceNode(Node):
         self._cmd_pub = self.create_publisher(ActuatorCommand, '/pma/command', COMMAND)
         self._status_pub = self.create_publisher(GuidanceStatus, '/guidance/status', SIM_STREAM)
         self._plan_pub = self.create_publisher(Path, '/guidance/plan', LATCHED)
+        self._pip = p['law'] == 'pip'
+        if self._pip:
+            self._wind_pub = self.create_publisher(TwistWithCovarianceStamped, '/guidance/wind',
+                                                   SIM_STREAM)
+            self._impact_pub = self.create_publisher(PointStamped, '/guidance/predicted_impact',
+                                                     SIM_STREAM)
         self.create_subscription(NavSatFix, '/gps/fix', self._on_fix, SIM_STREAM)
         self.create_subscription(TwistWithCovarianceStamped, '/gps/vel', self._on_vel,
                                  SIM_STREAM)
@@ -183,6 +202,8 @@ class GuidanceNode(Node):
         self._last_ns, self._last_command = ns, cmd
         self._cmd_pub.publish(cmd)
         self._status_pub.publish(self._status(ns, answer))
+        if self._pip:
+            self._publish_estimates(ns)
         for table in (self._fixes, self._vels, self._headings):
             for done in [t for t in table if t <= ns]:
                 del table[done]
@@ -204,6 +225,23 @@ class GuidanceNode(Node):
         msg.planned.x, msg.planned.y = (float(v) for v in g.planned_en[0])
         msg.estimate.x, msg.estimate.y, msg.estimate.z = (float(v) for v in est)
         return msg
+
+    def _publish_estimates(self, ns: int) -> None:
+        est = self._guidance.wind
+        wind = TwistWithCovarianceStamped()
+        wind.header.stamp = ns_to_stamp(ns)
+        wind.header.frame_id = self._p['world_frame']
+        w = est.wind_en[0]
+        wind.twist.twist.linear.x, wind.twist.twist.linear.y = float(w[0]), float(w[1])
+        cov = np.full(36, 0.0)
+        cov[[0, 1, 6, 7]] = est.covariance[0].ravel()
+        cov[[14, 21, 28, 35]] = -1.0                # vertical and angular: not estimated
+        wind.twist.covariance = [float(v) for v in cov]
+        self._wind_pub.publish(wind)
+        impact = PointStamped()
+        impact.header = wind.header
+        impact.point.x, impact.point.y = (float(v) for v in self._guidance.predicted_impact_en[0])
+        self._impact_pub.publish(impact)
 
     def _plan_message(self, plan) -> Path:
         path = Path()

@@ -15,6 +15,8 @@ def add_parser(sub) -> None:
     p.add_argument('--scenario', metavar='FILE', help='scenario YAML (default: the shipped '
                    'default scenario)')
     p.add_argument('--seed', type=int, help='override the scenario seed')
+    p.add_argument('--law', help="override the scenario's guidance law: bang_bang (the "
+                   "paper's tracking) or pip (predicted-impact guidance)")
     p.add_argument('--engine', choices=('graph', 'core'), default='graph',
                    help='graph: ROS 2 nodes (default); core: the batch engine, no ROS')
     p.add_argument('--json', action='store_true', help='print one JSON object')
@@ -64,6 +66,13 @@ def run(args: argparse.Namespace) -> int:
         scenario = load_scenario(args.scenario or default_scenario(), seed=args.seed)
     except ScenarioError as exc:
         raise CliError(str(exc)) from None
+    if args.law is not None:
+        from dataclasses import replace
+
+        from agas_guidance.schemas import LAWS
+        if args.law not in LAWS:
+            raise CliError(f"--law = '{args.law}': must be one of {', '.join(LAWS)}")
+        scenario = replace(scenario, law=args.law)
     extra, wait_for = {}, tuple(args.wait_for)
     if args.engine == 'core' and (args.bag or wait_for):
         raise CliError('--bag and --wait-for need the node graph (--engine graph)')

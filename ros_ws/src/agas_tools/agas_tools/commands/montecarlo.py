@@ -25,6 +25,11 @@ def add_parser(sub) -> None:
                    help='processes flying drops at once (default 1)')
     p.add_argument('--navigation', choices=('raw', 'kalman'),
                    help="override the config's navigation mode")
+    p.add_argument('--law', help="override the config's guidance law (bang_bang, pip)")
+    p.add_argument('--compare', metavar='LAWS',
+                   help='comma-separated guidance laws (e.g. bang_bang,pip) flown on the same '
+                        'drops: one table side by side, --json one object per law, --plot one '
+                        'impact scatter with every CEP circle')
     p.add_argument('--freeze', action='store_true',
                    help='also fly the drops again with each random factor frozen at its '
                         'nominal value (one-at-a-time sensitivity)')
@@ -46,11 +51,13 @@ def run(args: argparse.Namespace) -> int:
         raise CliError('--export needs --out DIR (where to write the scenario files)')
     try:
         config = mc.load_config(args.config or mc.default_config_path())
-        if args.runs is not None or args.seed is not None or args.navigation is not None:
+        if any(v is not None for v in (args.runs, args.seed, args.navigation, args.law)):
             config = mc.config_from_dict(config.to_doc(), runs=args.runs, seed=args.seed,
-                                         navigation=args.navigation)
+                                         navigation=args.navigation, law=args.law)
     except mc.MonteCarloError as exc:
         raise CliError(str(exc)) from None
+    if args.compare is not None:
+        return _compare(args, config)
     bad = [i for i in args.export if not 0 <= i < config.runs]
     if bad:
         raise CliError(f'--export {bad[0]}: no such drop; allowed: 0 ... {config.runs - 1}')
@@ -81,6 +88,58 @@ def run(args: argparse.Namespace) -> int:
     else:
         sys.stdout.write(_report(summary))
     return EXIT_OK
+
+
+def _compare(args: argparse.Namespace, config) -> int:
+    """``--compare LAWS``: every law on the same drops (common random numbers)."""
+    from agas_guidance import montecarlo as mc
+    from agas_guidance.schemas import LAWS
+
+    laws = [law.strip() for law in args.compare.split(',')]
+    for law in laws:
+        if law not in LAWS:
+            raise CliError(f"--compare: law '{law}' unknown; allowed: {', '.join(LAWS)}")
+    if len(set(laws)) != len(laws) or not laws:
+        raise CliError('--compare: name each law once, e.g. --compare bang_bang,pip')
+    if args.freeze or args.out or args.export:
+        raise CliError('--compare cannot be combined with --freeze, --out or --export')
+    results, summaries = {}, []
+    for law in laws:
+        cfg = mc.config_from_dict(config.to_doc(), law=law)
+        bar = _progress_bar(cfg.runs, quiet=args.json)
+        try:
+            results[law] = mc.run_montecarlo(cfg, workers=args.workers,
+                                             progress=None if bar is None else _updater(bar))
+        finally:
+            if bar is not None:
+                bar.close()
+        summaries.append(mc.summarize(results[law]))
+    if args.plot:
+        from agas_guidance.montecarlo.plots import plot_compare
+        path = str(plot_compare(results, args.plot))
+        for s in summaries:
+            s['outputs'] = {'plot': path}
+    if args.json:
+        print_json(summaries)
+    else:
+        sys.stdout.write(_compare_report(summaries))
+    return EXIT_OK
+
+
+def _compare_report(summaries: list[dict]) -> str:
+    s0 = summaries[0]
+    rows = [('CEP (median miss), m', 'cep_m', '.1f'), ('mean miss, m', 'mean_miss_m', '.1f'),
+            ('95 % miss, m', 'p95_miss_m', '.0f'), ('inputs mean', 'mean_inputs', '.1f'),
+            ('inputs max', 'max_inputs', 'd'), ('over the gas budget', 'frac_over_budget', '.1%'),
+            ('wall time, s', 'wall_s', '.1f')]
+    lines = [f"{s0['name']}: {s0['runs']} drops, seed {s0['seed']}, {s0['navigation']} "
+             f"navigation, the same drops for every law",
+             f"{'':24s}" + ''.join(f"{s['law']:>12s}" for s in summaries)]
+    for label, key, fmt in rows:
+        lines.append(f'{label:24s}' + ''.join(f'{s[key]:>12{fmt}}' for s in summaries))
+    if 'outputs' in s0:
+        lines.append(f"plot: {s0['outputs']['plot']}")
+    return '\n'.join(lines) + '\n'
 
 
 def _progress_bar(total: int, quiet: bool):

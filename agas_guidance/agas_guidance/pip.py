@@ -1,0 +1,289 @@
+"""Predicted-impact-point guidance (law ``pip``), vectorised over drops (pure core).
+
+The bang-bang law (:mod:`agas_guidance.control`) tracks the pre-drop plan, planned on the
+forecast; it fires whenever the canopy leaves the cone, whether or not the deviation matters
+at the ground, and it does not know the wind it is flying in. This law steers the impact point
+itself. At each navigation epoch where no action is being held:
+
+1. **Wind.** The wind at the canopy is estimated from the GPS velocity and the canopy's own
+   drive, and the wind below is predicted as forecast + a correction fading with altitude
+   separation (:mod:`agas_guidance.wind_estimation`).
+2. **Turn rate.** A two-state [yaw, yaw rate] Kalman filter over the compass heading (the
+   matrices of :mod:`agas_guidance.navigation`).
+3. **Candidates.** K = 1 + 8 x len(hold_times_s) actions: hold everything pressurised
+   (neutral), or vent one riser (A, B, C, D) or two adjacent ones (AB, BC, CD, DA) for each
+   hold time, then re-pressurise.
+4. **Prediction** of each candidate's impact point, all n x K at once, with the plant's own
+   equations: from the navigation estimate (position, GPS velocity, heading) the candidates are
+   integrated by :func:`agas_sim.core.dynamics.rk4_step` with a coarse step ``step_s`` (riser
+   drive :func:`~agas_sim.core.dynamics.riser_drive` on for the hold time, turning at the
+   estimated rate, in the predicted wind) for the longest hold plus ``SETTLE_STEPS`` steps;
+   from there down the canopy drifts: impact = position + the drift integral
+   D(z) = int_0^z w_pred(z') / w_d(z') dz' (steady descent rate w_d of eq. 10,
+   :func:`~agas_sim.core.dynamics.steady_descent_rate`), a trapezoid over ``DRIFT_LEVELS``
+   levels. The actuators' lags (0.8-1.5 s) are left out of the prediction [simplification].
+5. **Choice.** cost_k = |predicted impact_k - target| + ``input_price_m`` x (new vents of k);
+   a candidate needing more new vents than the gas left (the budget minus the inputs this law
+   has used, and what the actuators report) is excluded (hard limit). The cheapest is
+   commanded and held for its hold time; neutral (cost = predicted miss) wins when no action
+   gains more than its price, so the law commands nothing then.
+
+Without a valid fix the vented risers stay vented (hold), as with bang-bang.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from agas_sim.core.altitude_tables import AltitudeTable
+from agas_sim.core.dynamics import (PlantParams, PlantState, riser_drive, rk4_step,
+                                    steady_descent_rate)
+
+from .navigation import (INITIAL_YAW_RATE_SIGMA_RAD_S, YAW_ACCEL_SIGMA_RAD_S2, BatchKalman,
+                         Navigator, _cv_matrices, _wrap)
+from .wind_estimation import WindEstimator, WindEstimatorParams, _take
+
+#: Candidate riser sets: none, A, B, C, D, AB, BC, CD, DA.
+RISER_SETS = np.array([[0, 0, 0, 0],
+                       [1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1],
+                       [1, 1, 0, 0], [0, 1, 1, 0], [0, 0, 1, 1], [1, 0, 0, 1]], dtype=bool)
+#: Coarse prediction steps after the longest hold (the drive and the apparent mass settle).
+SETTLE_STEPS = 1
+#: Altitude levels of the drift integral.
+DRIFT_LEVELS = 41
+
+
+@dataclass(frozen=True)
+class PipParams:
+    """Constants of the predicted-impact law (module docstring)."""
+
+    input_price_m: float = 8.0
+    hold_times_s: tuple[float, ...] = (3.0, 6.0, 12.0)
+    step_s: float = 1.0
+    gas_budget_inputs: int = 25
+    wind: WindEstimatorParams = WindEstimatorParams()
+
+    def __post_init__(self):
+        if not (np.isfinite(self.input_price_m) and self.input_price_m >= 0.0):
+            raise ValueError(f'input_price_m = {self.input_price_m!r}: must be a number >= 0 m')
+        if not (np.isfinite(self.step_s) and self.step_s > 0.0):
+            raise ValueError(f'step_s = {self.step_s!r}: must be a number > 0 s')
+        steps = np.asarray(self.hold_times_s) / self.step_s
+        if len(steps) == 0 or np.any(steps < 1) or np.any(np.abs(steps - np.round(steps)) > 1e-9):
+            raise ValueError(f'hold_times_s = {self.hold_times_s!r}: must be whole multiples '
+                             f'(>= 1) of step_s = {self.step_s:g} s')
+
+    @classmethod
+    def from_parameters(cls, p: dict) -> 'PipParams':
+        """The law's constants of guidance_node's parameters ``p``."""
+        return cls(input_price_m=p['input_price_m'], gas_budget_inputs=p['gas_budget_inputs'],
+                   wind=WindEstimatorParams(correlation_length_m=p['wind_correlation_length_m']))
+
+    def candidates(self) -> tuple[np.ndarray, np.ndarray]:
+        """Risers (K, 4) and hold times (K,) s of the candidates, neutral first."""
+        sets = [RISER_SETS[0]] + [r for _ in self.hold_times_s for r in RISER_SETS[1:]]
+        holds = [0.0] + [t for t in self.hold_times_s for _ in RISER_SETS[1:]]
+        return np.array(sets), np.array(holds)
+
+
+class _GridWind:
+    """Predicted wind of the candidate columns from a per-drop uniform altitude grid: the
+    ``at_columns`` interface :func:`~agas_sim.core.dynamics.rk4_step` asks a wind table for."""
+
+    def __init__(self, grid_wind: np.ndarray, spacing_m: np.ndarray, k: int):
+        n, g, _ = grid_wind.shape
+        self.flat = grid_wind.reshape(n * g, 2)
+        self.base = np.repeat(np.arange(n) * g, k)
+        self.spacing = np.repeat(spacing_m, k)
+        self.last = g - 1
+
+    def at_columns(self, z: np.ndarray) -> np.ndarray:
+        u = np.clip(z / self.spacing, 0.0, self.last)
+        j = np.minimum(u.astype(int), self.last - 1)
+        f = (u - j)[:, None]
+        lo = self.flat[self.base + j]
+        return (lo + f * (self.flat[self.base + j + 1] - lo)).T
+
+
+def drift_grid(estimator: WindEstimator, plant: PlantParams, altitude_m: np.ndarray,
+               levels: int = DRIFT_LEVELS):
+    """Predicted wind (n, G, 2) on G levels from the ground to ``altitude_m`` (n,), their
+    spacing (n,) m, and the drift integral D (n, G, 2), m (module docstring, step 4)."""
+    spacing = np.maximum(altitude_m, 1.0) / (levels - 1)
+    z = spacing[:, None] * np.arange(levels)                      # (n, G)
+    wind = np.stack([estimator.predicted(z[:, j]) for j in range(levels)], axis=1)
+    rate = steady_descent_rate(plant, z.T).T                      # (n, G)
+    per_m = wind / rate[..., None]
+    steps = 0.5 * (per_m[:, 1:] + per_m[:, :-1]) * spacing[:, None, None]
+    drift = np.concatenate([np.zeros_like(per_m[:, :1]), np.cumsum(steps, axis=1)], axis=1)
+    return wind, spacing, drift
+
+
+def predict_impacts(plant: PlantParams, state: PlantState, turn_rate: np.ndarray,
+                    risers: np.ndarray, holds: np.ndarray, estimator: WindEstimator,
+                    step_s: float) -> np.ndarray:
+    """Predicted impact (n, K, 2) of each drop for each candidate (risers (K, 4), holds (K,) s)
+    from the state ``state`` (n), turning at ``turn_rate`` (n,) rad/s (module docstring)."""
+    n, k = plant.n, len(holds)
+    wind, spacing, drift = drift_grid(estimator, plant, state.pos[:, 2])
+    grid = _GridWind(wind, spacing, k)
+    cols = np.repeat(np.arange(n), k)
+    params = _take(plant, cols)
+    params = PlantParams(*(turn_rate[cols] if f == 'turn_rate_rad_s' else getattr(params, f)
+                           for f in PlantParams.__dataclass_fields__))
+    vented = np.tile(risers, (n, 1))                                  # (m, 4)
+    drive = riser_drive(vented, (~vented).astype(float), params.dual_input_factor).T  # (2, m)
+    hold = np.tile(holds, n)
+    s = PlantState(pos=state.pos[cols], vel=state.vel[cols], yaw=state.yaw[cols])
+    steps = int(round(max(holds) / step_s)) + SETTLE_STEPS
+    for i in range(steps):
+        on = (i + 1) * step_s <= hold + 1e-9
+        d = np.where(on, drive, 0.0)
+        nxt = rk4_step(params, s, 0.0, step_s, grid, np.stack([d, d, d]))
+        up = s.pos[:, 2] > 0.0
+        s = PlantState(pos=np.where(up[:, None], nxt.pos, s.pos),
+                       vel=np.where(up[:, None], nxt.vel, s.vel), yaw=nxt.yaw)
+    z = np.maximum(s.pos[:, 2], 0.0)
+    u = np.clip(z / grid.spacing, 0.0, grid.last)
+    j = np.minimum(u.astype(int), grid.last - 1)
+    f = (u - j)[:, None]
+    flat = drift.reshape(-1, 2)
+    lo = flat[grid.base + j]
+    below = lo + f * (flat[grid.base + j + 1] - lo)
+    return (s.pos[:, :2] + below).reshape(n, k, 2)
+
+
+class PipGuidance:
+    """Predicted-impact guidance of n drops; same interface as
+    :class:`~agas_guidance.tracking.TrackingGuidance` (so ``guidance_node`` and the batch
+    engine run either).
+
+    Parameters
+    ----------
+    params : PipParams
+    plan : AltitudeTable
+        Planned (east, north) vs altitude (for the status only).
+    release_altitude_m : ndarray (n,)
+    navigator : Navigator
+    enabled : ndarray (n,) bool
+    target_en : ndarray (n, 2)
+    forecast : AltitudeTable
+        Forecast wind (east, north) of each drop.
+    plant : PlantParams
+        The drops' plant parameters (canopy, payload; turn rate unused).
+    glide_ratio : ndarray (n,)
+        Control glide ratio of one vented riser.
+    """
+
+    law = 'pip'
+
+    def __init__(self, params: PipParams, plan: AltitudeTable, release_altitude_m: np.ndarray,
+                 navigator: Navigator, enabled: np.ndarray, target_en: np.ndarray,
+                 forecast: AltitudeTable, plant: PlantParams, glide_ratio: np.ndarray):
+        self.params = params
+        self.plan = plan
+        self.release_altitude_m = np.asarray(release_altitude_m, dtype=float)
+        self.nav = navigator
+        self.enabled = np.asarray(enabled, dtype=bool)
+        self.target_en = np.asarray(target_en, dtype=float).reshape(-1, 2)
+        self.plant = plant
+        n = navigator.n
+        dt = navigator.dt
+        top = float(np.max(self.release_altitude_m)) + 1000.0
+        self.wind = WindEstimator(params.wind, forecast, plant, glide_ratio, dt, top)
+        self._risers, self._holds = params.candidates()
+        self._hold_epochs = np.rint(self._holds / dt).astype(int)
+        self._yf, self._yq = _cv_matrices(dt, 1, YAW_ACCEL_SIGMA_RAD_S2)
+        self._yaw_kf = BatchKalman(np.zeros((n, 2)), np.zeros((n, 2, 2)))
+        self._yaw_started = np.zeros(n, bool)
+        self.hold_left = np.zeros(n, int)           #: epochs the current action still holds
+        self.command = np.zeros((n, 4), bool)       #: risers of the current action
+        self.inputs_used = np.zeros(n, int)         #: new vents this law has commanded
+        self.predicted_impact_en = np.full((n, 2), np.nan)   #: neutral prediction, m
+        self.active = np.zeros(n, bool)
+        self.error_m = np.full(n, np.nan)           #: predicted miss of the neutral action, m
+        self.cone_m = np.full(n, np.nan)
+        self.planned_en = np.full((n, 2), np.nan)
+        self.gps_valid = np.zeros(n, bool)
+        self.decisions = 0                          #: candidate predictions made (drops)
+
+    @property
+    def turn_rate_rad_s(self) -> np.ndarray:
+        """Estimated turn rate (n,), rad/s."""
+        return self._yaw_kf.x[:, 1]
+
+    def _track_yaw(self, yaw_meas: np.ndarray, yaw_sigma: np.ndarray) -> None:
+        started = np.flatnonzero(self._yaw_started)
+        new = np.flatnonzero(~self._yaw_started)
+        sh = np.maximum(yaw_sigma, 1e-4)
+        self._yaw_kf.predict(self._yf, self._yq, started)
+        if new.size:
+            self._yaw_kf.x[new] = np.column_stack([yaw_meas[new], np.zeros(new.size)])
+            self._yaw_kf.P[new] = 0.0
+            self._yaw_kf.P[new, 0, 0] = sh[new] ** 2
+            self._yaw_kf.P[new, 1, 1] = INITIAL_YAW_RATE_SIGMA_RAD_S ** 2
+        if started.size:
+            self._yaw_kf.update(yaw_meas[started, None], np.array([[1.0, 0.0]]),
+                                (sh[started] ** 2)[:, None, None], started, innovation=_wrap)
+        self._yaw_started[:] = True
+
+    def epoch(self, fix_enu: np.ndarray, fix_ok: np.ndarray, velocity_enu: np.ndarray,
+              yaw_meas: np.ndarray, sigmas: tuple, vented: np.ndarray,
+              remaining: np.ndarray) -> np.ndarray:
+        """One navigation update; returns the risers (n, 4) to have vented (see
+        :meth:`agas_guidance.tracking.TrackingGuidance.epoch`)."""
+        fix_sigma, vel_sigma, yaw_sigma = sigmas
+        self.nav.update(fix_enu, fix_ok, velocity_enu, yaw_meas, *sigmas)
+        est = self.nav.position
+        alt = np.where(np.isfinite(est[:, 2]), est[:, 2], self.release_altitude_m)
+        self.planned_en = self.plan.at(alt)
+        self._track_yaw(yaw_meas, yaw_sigma)
+        ok = fix_ok & self.nav.valid
+        self.gps_valid = ok
+        self.wind.update(velocity_enu, ok, alt, self.nav.yaw, vented, vel_sigma)
+        self.hold_left = np.maximum(self.hold_left - 1, 0)
+        decide = np.flatnonzero(ok & self.enabled & (self.hold_left == 0))
+        vent = np.where(ok[:, None], self.command, vented)
+        vent = np.where((self.hold_left == 0)[:, None] & ok[:, None], False, vent)
+        if decide.size:
+            vent[decide] = self._decide(decide, est, velocity_enu, alt, vented, remaining)
+        vent &= self.enabled[:, None]
+        self.active = vent.any(axis=1)
+        return vent
+
+    def _decide(self, rows, est, velocity_enu, alt, vented, remaining) -> np.ndarray:
+        """Choose and start the cheapest action of the drops ``rows`` (module docstring)."""
+        state = PlantState(pos=np.column_stack([est[rows, :2], alt[rows]]),
+                           vel=velocity_enu[rows], yaw=self.nav.yaw[rows])
+        sub = _TakeEstimator(self.wind, rows)
+        impacts = predict_impacts(_take(self.plant, rows), state, self.turn_rate_rad_s[rows],
+                                  self._risers, self._holds, sub, self.params.step_s)
+        self.decisions += rows.size
+        miss = np.hypot(*(impacts - self.target_en[rows, None, :]).transpose(2, 0, 1))
+        new = (self._risers[None] & ~vented[rows, None, :]).sum(axis=2)       # (m, K)
+        gas = self.params.gas_budget_inputs - self.inputs_used[rows]
+        gas = np.where(remaining[rows] >= 0, np.minimum(gas, remaining[rows]), gas)
+        cost = np.where(new <= gas[:, None], miss + self.params.input_price_m * new, np.inf)
+        best = np.argmin(cost, axis=1)
+        self.predicted_impact_en[rows] = impacts[:, 0]
+        self.error_m[rows] = miss[:, 0]
+        self.hold_left[rows] = self._hold_epochs[best]
+        self.command[rows] = self._risers[best]
+        self.inputs_used[rows] += new[np.arange(rows.size), best]
+        return self._risers[best]
+
+
+class _TakeEstimator:
+    """The wind prediction of the drops ``rows`` of an estimator (what
+    :func:`drift_grid` asks of it)."""
+
+    def __init__(self, estimator: WindEstimator, rows: np.ndarray):
+        self._e = estimator
+        self._rows = rows
+        self._forecast = estimator.forecast.take(rows)
+
+    def predicted(self, altitude_m: np.ndarray) -> np.ndarray:
+        e = self._e
+        rho = e.correlation(altitude_m, self._rows)
+        return self._forecast.at(altitude_m) + rho[:, None] * e.ref_error[self._rows]

@@ -1,0 +1,105 @@
+"""Predicted-impact guidance: the prediction is the plant's own trajectory, a vent moves the
+impact the way its riser points, the price and the gas limit decide, and the law flies the
+same drop alone and in a batch."""
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from agas_guidance.batch_engine import run_drops
+from agas_guidance.pip import PipParams, predict_impacts
+from agas_guidance.wind_estimation import WindEstimator, WindEstimatorParams
+from agas_sim.core import pma
+from agas_sim.core.canopy import get_canopy
+from agas_sim.core.dynamics import PlantParams, PlantState
+from agas_sim.core.plant import PlantConfig, make_plant
+from agas_sim.core.wind import WindProfile, WindTable
+
+C9 = get_canopy('C-9')
+SHEAR = WindProfile(np.array([0.0, 1000.0, 3000.0]), np.array([2.0, 5.0, 6.0]),
+                    np.array([-1.0, 1.0, 3.0]))
+
+
+def _setup(turn_rate=0.0):
+    plant = make_plant([PlantConfig(C9, C9.payload_kg, SHEAR, (0.0, 0.0, 1200.0), 0.3,
+                                    turn_rate)], pma.PmaParams(), 50_000_000)
+    params = PlantParams.stack([PlantParams.from_canopy(C9, C9.payload_kg, 0.0)])
+    est = WindEstimator(WindEstimatorParams(), WindTable([SHEAR]), params,
+                        np.array([C9.control_glide_ratio]), 1.0, 3000.0)
+    return plant, params, est
+
+
+def _predict(plant, params, est, risers, holds, turn_rate=0.0):
+    s = plant.state
+    state = PlantState(pos=s.pos.copy(), vel=s.vel.copy(), yaw=s.yaw.copy())
+    return predict_impacts(params, state, np.array([turn_rate]), risers, holds, est, 1.0)[0]
+
+
+def test_neutral_prediction_is_the_plants_uncontrolled_impact():
+    plant, params, est = _setup()
+    predicted = _predict(plant, params, est, np.zeros((1, 4), bool), np.zeros(1))[0]
+    plant.run_to_ground()
+    drift = np.hypot(*plant.impact_pos[0, :2])                      # ~630 m
+    assert np.hypot(*(predicted - plant.impact_pos[0, :2])) < 0.01 * drift
+
+
+@pytest.mark.parametrize('turn_deg_s', [0.0, 6.0])
+def test_a_held_vent_moves_the_impact_as_the_plant_does(turn_deg_s):
+    turn = np.radians(turn_deg_s)
+    plant, params, est = _setup(turn)
+    risers = np.array([[False] * 4, [True, False, False, False]])
+    pred = _predict(plant, params, est, risers, np.array([0.0, 12.0]), turn)
+    plant.command(np.array([[True, False, False, False]]))
+    for _ in range(240):                               # 12 s vented, then pressurised
+        plant.step()
+    plant.command(np.zeros((1, 4), bool))
+    plant.run_to_ground()
+    shift_true = plant.impact_pos[0, :2] - pred[0]
+    shift_pred = pred[1] - pred[0]
+    assert np.hypot(*shift_pred) > 25.0
+    # the actuator lags are left out of the prediction: a few metres of a ~40 m shift
+    assert np.hypot(*(shift_pred - shift_true)) < 0.15 * np.hypot(*shift_true) + 2.0
+
+
+@pytest.fixture(scope='module')
+def stale():
+    import yaml
+
+    from agas_guidance.montecarlo import config_from_dict, default_config_path, sample_drops
+    doc = yaml.safe_load(open(default_config_path()))
+    doc['runs'] = 6
+    config = config_from_dict(doc, law='pip')
+    return [d.scenario for d in sample_drops(config, range(6))]
+
+
+def test_pip_batch_equals_single_drops_bit_for_bit(stale):
+    batch = run_drops(stale[:3])
+    for i, s in enumerate(stale[:3]):
+        one = run_drops([s])
+        assert np.array_equal(one.impact_enu_m[0], batch.impact_enu_m[i])
+        assert one.control_inputs[0] == batch.control_inputs[i]
+
+
+def test_the_price_decides_and_the_gas_is_a_hard_limit(stale):
+    cheap = run_drops([replace(s, input_price_m=2.0) for s in stale])
+    dear = run_drops([replace(s, input_price_m=10000.0) for s in stale])
+    tight = run_drops([replace(s, input_price_m=0.0, gas_budget_inputs=5) for s in stale])
+    assert dear.control_inputs.max() == 0
+    assert cheap.control_inputs.min() > 0
+    assert tight.control_inputs.max() <= 5
+
+
+def test_pip_hits_closer_than_drifting(stale):
+    pip = run_drops(stale)
+    off = run_drops([replace(s, guidance_enabled=False) for s in stale])
+    assert np.median(pip.miss_m) < 0.5 * np.median(off.miss_m)
+    assert pip.control_inputs.max() <= 25
+
+
+@pytest.mark.parametrize('kw, field', [({'input_price_m': -1.0}, 'input_price_m'),
+                                       ({'hold_times_s': (2.5,)}, 'hold_times_s')])
+def test_bad_law_constants_name_the_field(kw, field):
+    with pytest.raises(ValueError, match=field):
+        PipParams(**kw)
