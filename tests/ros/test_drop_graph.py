@@ -65,3 +65,11 @@ def test_silent_gps_outage_does_not_stop_the_drop(ros_context):
     t = sorted(m.header.stamp.sec for m in graph['statuses'])
     assert not set(range(80, 85)) & set(t)          # no epoch processed while silent
     assert 86 in t and graph['touchdown'].flight_time_s > 150.0
+
+
+def test_pip_law_flies_the_same_drop_in_the_graph_and_the_core(ros_context):
+    s = scenario('default', law='pip')
+    graph = fly_in_process(s, ros_context)
+    core = run_drops([s])
+    assert np.linalg.norm(impact(graph) - core.impact_enu_m[0, :2]) < 1.0
+    assert graph['control_inputs'] == core.control_inputs[0] > 0

@@ -54,7 +54,7 @@ def plot_compare(results: dict[str, MonteCarloResult], path: str | Path) -> Path
     first = next(iter(results.values()))
     target = np.asarray(first.config.base.target_en)
     colours = ('tab:orange', 'tab:blue', 'tab:green', 'tab:red')
-    for (law, r), colour in zip(results.items(), colours):
+    for (law, r), colour in zip(results.items(), colours, strict=False):
         rel = r.impact_enu_m[:, :2] - target
         cep = float(np.median(r.miss_m))
         ax.plot(rel[:, 0], rel[:, 1], '.', ms=3, color=colour, alpha=0.5)

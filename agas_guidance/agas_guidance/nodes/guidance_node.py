@@ -15,9 +15,9 @@ and publishes one ``/pma/command`` stamped with the epoch (every epoch, also whe
 a ``/guidance/status``; with ``law: pip`` also the wind estimate on ``/guidance/wind``
 (TwistWithCovarianceStamped in the world frame: the air's velocity, REP-103 "blowing
 toward", covariance of the estimate) and the predicted impact point of the neutral action on
-``/guidance/predicted_impact`` (PointStamped, z = 0). An epoch is processed only when all its inputs are in, so the node
-takes the same decisions as the batch engine whatever the message timing; inputs re-sent for
-the last epoch are answered with the same command.
+``/guidance/predicted_impact`` (PointStamped, z = 0). An epoch is processed only when all
+its inputs are in, so the node takes the same decisions as the batch engine whatever the
+message timing; inputs re-sent for the last epoch are answered with the same command.
 """
 from __future__ import annotations
 
