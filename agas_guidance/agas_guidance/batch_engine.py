@@ -50,6 +50,8 @@ class EpochLog:
     vent: list = field(default_factory=list)
     gps_ok: list = field(default_factory=list)
     flying: list = field(default_factory=list)
+    predicted_impact_en: list = field(default_factory=list)   #: law pip, else NaN
+    wind_en: list = field(default_factory=list)               #: law pip's estimate, else NaN
 
     def arrays(self) -> dict[str, np.ndarray]:
         """The log as arrays, drops first: ``{'t_s': (E,), 'truth_enu': (n, E, 3), ...}``."""
@@ -248,8 +250,11 @@ def _record(log: EpochLog, t, plant: Plant, pos, groups, vent) -> None:
     est, planned = np.full((n, 3), np.nan), np.full((n, 2), np.nan)
     error, cone = np.full(n, np.nan), np.full(n, np.nan)
     active, ok = np.zeros(n, bool), np.zeros(n, bool)
+    predicted, wind = np.full((n, 2), np.nan), np.full((n, 2), np.nan)
     for g in groups:
         tg = g.guidance
+        if tg.law == 'pip':
+            predicted[g.rows], wind[g.rows] = tg.predicted_impact_en, tg.wind.wind_en
         est[g.rows], planned[g.rows] = tg.nav.position, tg.planned_en
         error[g.rows], cone[g.rows] = tg.error_m, tg.cone_m
         active[g.rows], ok[g.rows] = tg.active, tg.gps_valid
@@ -263,3 +268,5 @@ def _record(log: EpochLog, t, plant: Plant, pos, groups, vent) -> None:
     log.vent.append(vent.copy())
     log.gps_ok.append(ok)
     log.flying.append(~plant.landed)
+    log.predicted_impact_en.append(predicted)
+    log.wind_en.append(wind)

@@ -118,7 +118,8 @@ def fly_core(scenario: Scenario) -> DropRecord:
     epochs = {'t_s': log['t_s'][flying], 'estimate': log['estimate_enu'][0][flying],
               'planned': log['planned_en'][0][flying], 'error_m': log['error_m'][0][flying],
               'cone_m': log['cone_m'][0][flying], 'active': log['active'][0][flying],
-              'risers': log['vent'][0][flying]}
+              'risers': log['vent'][0][flying],
+              'predicted_impact': log['predicted_impact_en'][0][flying]}
     return DropRecord(scenario, r.impact_enu_m[0], int(r.control_inputs[0]),
                       float(r.flight_time_s[0]), wall, r.release_enu_m[0], r.carp_enu_m[0],
                       'core', truth, plan_xyz, epochs)
@@ -211,6 +212,7 @@ def _monitor(scenario: Scenario, graphs: tuple[NodeGraph, ...], names: list[str]
     touchdown."""
     import rclpy
     from agas_interfaces.msg import ActuatorState, GuidanceStatus, Touchdown
+    from geometry_msgs.msg import PointStamped
     from nav_msgs.msg import Odometry, Path as PathMsg
     from rclpy.context import Context
     from rclpy.executors import SingleThreadedExecutor
@@ -239,9 +241,14 @@ def _monitor(scenario: Scenario, graphs: tuple[NodeGraph, ...], names: list[str]
     answers = {}                                 # epoch ns -> inputs used after it
     on_state = answer_recorder(answers)
 
+    predicted = {}                               # epoch ns -> predicted impact (law pip)
     if traces:
         node.create_subscription(Odometry, '/sim/truth', on_truth, SIM_STREAM)
         node.create_subscription(GuidanceStatus, '/guidance/status', on_status, SIM_STREAM)
+        node.create_subscription(
+            PointStamped, '/guidance/predicted_impact',
+            lambda m: predicted.__setitem__(stamp_to_ns(m.header.stamp), (m.point.x, m.point.y)),
+            SIM_STREAM)
     node.create_subscription(ActuatorState, '/pma/state', on_state, SIM_STREAM)
     node.create_subscription(Touchdown, '/sim/touchdown', touchdown.append, LATCHED)
     node.create_subscription(PathMsg, '/guidance/plan', plan.append, LATCHED)
@@ -322,7 +329,10 @@ def _monitor(scenario: Scenario, graphs: tuple[NodeGraph, ...], names: list[str]
            'error_m': np.array([m.error_m for m in ep]),
            'cone_m': np.array([m.cone_radius_m for m in ep]),
            'active': np.array([m.control_active for m in ep]),
-           'risers': np.array([list(m.risers) for m in ep], dtype=bool).reshape(-1, 4)}
+           'risers': np.array([list(m.risers) for m in ep], dtype=bool).reshape(-1, 4),
+           'predicted_impact': np.array([predicted.get(stamp_to_ns(m.header.stamp),
+                                                       (np.nan, np.nan)) for m in ep]
+                                        ).reshape(-1, 2)}
     truth_arr = np.array(sorted(truth)) if truth else np.zeros((0, 4))
     return DropRecord(scenario, impact, inputs_at(answers, last), float(td.flight_time_s), wall,
                       np.zeros(3), np.zeros(3), 'graph', truth_arr, plan_xyz, rec)

@@ -12,8 +12,10 @@ def plot_drop(record, path: str | Path) -> Path:
     """Trajectory plot of one drop: plan vs flown (top view), tolerance cone, activations.
 
     Left: ground track, planned and flown, with the CARP, release point, target, impact and
-    the points where risers were vented. Right: horizontal tracking error against the cone
-    radius and the dead band over time, with the risers' vent intervals underneath.
+    the points where risers were vented (law ``pip``: also its predicted impact points, the
+    neutral action's, at each decision). Right: horizontal tracking error against the cone
+    radius and the dead band over time (law ``pip``: the predicted miss), with the risers'
+    vent intervals underneath.
     """
     import matplotlib
     matplotlib.use('Agg')
@@ -35,6 +37,11 @@ def plot_drop(record, path: str | Path) -> Path:
             if on.any():
                 ax.plot(est[on, 0], est[on, 1], 'o', ms=3, color=RISER_COLOURS[i],
                         label=f'riser {name} vented')
+    pip = s.law == 'pip'
+    if pip and ep and len(ep['t_s']):
+        pred = ep['predicted_impact']
+        ax.scatter(pred[:, 0], pred[:, 1], c=ep['t_s'], s=8, cmap='viridis', marker='s',
+                   label='predicted impact (colour: time)')
     ax.plot(*record.carp_enu_m[:2], 'k^', label='CARP')
     ax.plot(*record.release_enu_m[:2], 'kv', label='release')
     ax.plot(*s.target_en, 'r+', ms=14, mew=2, label='target')
@@ -50,11 +57,15 @@ def plot_drop(record, path: str | Path) -> Path:
 
     if ep and len(ep['t_s']):
         t = ep['t_s']
-        ax2.plot(t, ep['error_m'], color='tab:blue', label='tracking error |P_e|')
-        ax2.plot(t, ep['cone_m'], color='k', label='tolerance cone')
-        ax2.axhline(s.deadband_m, color='k', ls=':', label='dead band')
+        if pip:
+            ax2.plot(t, ep['error_m'], '.', ms=3, color='tab:blue',
+                     label='predicted miss (neutral action)')
+        else:
+            ax2.plot(t, ep['error_m'], color='tab:blue', label='tracking error |P_e|')
+            ax2.plot(t, ep['cone_m'], color='k', label='tolerance cone')
+            ax2.axhline(s.deadband_m, color='k', ls=':', label='dead band')
         top = max(float(np.nanmax(ep['error_m'])) if np.isfinite(ep['error_m']).any() else 0.0,
-                  s.cone_top_m) * 1.1
+                  0.0 if pip else s.cone_top_m, 10.0) * 1.1
         for i, name in enumerate('ABCD'):
             on = ep['risers'][:, i]
             y = -top * (0.05 + 0.04 * i)
@@ -65,7 +76,8 @@ def plot_drop(record, path: str | Path) -> Path:
         ax2.set_ylabel('m')
         ax2.grid(True, alpha=0.3)
         ax2.legend(fontsize=8, loc='upper right')
-        ax2.set_title(f'bang-bang tracking ({s.navigation} navigation, GPS {s.gps_model})')
+        ax2.set_title(f"{'predicted-impact guidance' if pip else 'bang-bang tracking'} "
+                      f'({s.navigation} navigation, GPS {s.gps_model})')
     fig.tight_layout()
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
