@@ -172,15 +172,13 @@ class PipGuidance:
         Forecast wind (east, north) of each drop.
     plant : PlantParams
         The drops' plant parameters (canopy, payload; turn rate unused).
-    glide_ratio : ndarray (n,)
-        Control glide ratio of one vented riser.
     """
 
     law = 'pip'
 
     def __init__(self, params: PipParams, plan: AltitudeTable, release_altitude_m: np.ndarray,
                  navigator: Navigator, enabled: np.ndarray, target_en: np.ndarray,
-                 forecast: AltitudeTable, plant: PlantParams, glide_ratio: np.ndarray):
+                 forecast: AltitudeTable, plant: PlantParams):
         self.params = params
         self.plan = plan
         self.release_altitude_m = np.asarray(release_altitude_m, dtype=float)
@@ -191,7 +189,7 @@ class PipGuidance:
         n = navigator.n
         dt = navigator.dt
         top = float(np.max(self.release_altitude_m)) + 1000.0
-        self.wind = WindEstimator(params.wind, forecast, plant, glide_ratio, dt, top)
+        self.wind = WindEstimator(params.wind, forecast, plant, dt, top)
         self._risers, self._holds = params.candidates()
         self._hold_epochs = np.rint(self._holds / dt).astype(int)
         self._yf, self._yq = _cv_matrices(dt, 1, YAW_ACCEL_SIGMA_RAD_S2)

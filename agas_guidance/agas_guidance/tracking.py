@@ -92,5 +92,4 @@ def make_guidance(params: list[dict], plan: AltitudeTable, release_altitude_m: n
                                                        r.ground_altitude_m) for r in requests])
     return PipGuidance(PipParams.from_parameters(p), plan, release_altitude_m, navigator, enabled,
                        np.array([r.target_en for r in requests]),
-                       WindTable([r.forecast for r in requests]), plant,
-                       np.array([r.canopy.control_glide_ratio for r in requests]))
+                       WindTable([r.forecast for r in requests]), plant)

@@ -3,15 +3,28 @@
 A round canopy has no air-data sensor. What it has is the GPS ground velocity V_G and the
 knowledge of its own drive: eq. 5 of the AGAS paper, V_G = V_A + V_W, gives the wind as
 
-    V_W = V_G,h - V_A,h,   V_A,h = g_c |d| w_d R(psi) d / |d|
+    V_W = V_G,h - V_A,h,   V_A,h = k_c V R(psi) d
 
 where the air-relative horizontal velocity V_A,h is what the vented risers make the canopy
-fly: at steady state one fully vented riser gives the glide ratio g_c
-(:mod:`agas_sim.core.dynamics`, eq. 17 reconstructed), ``d`` is the body-frame riser drive of
-the reported valves (:func:`agas_sim.core.dynamics.riser_drive`, fully contracted or fully
-vented), psi the compass heading and w_d the steady descent rate at the altitude
-(:func:`agas_sim.core.dynamics.steady_descent_rate`, eq. 10). With all risers pressurised the
-canopy drifts: V_A,h = 0.
+fly at steady state under the plant's equations (:mod:`agas_sim.core.dynamics`): the control
+force k_c |d| D (eq. 17, reconstructed) balances the drag's horizontal share D |V_A,h| / V
+and the weight its vertical share (eqs 9-15), so |V_A,h| = k_c |d| V with the airspeed
+V = V_0 (1 - k_c^2 |d|^2)^(-1/4), V_0 the uncontrolled steady descent rate
+(:func:`agas_sim.core.dynamics.steady_descent_rate`, eq. 10); one fully vented riser then flies
+the glide ratio g_c = k_c / sqrt(1 - k_c^2). ``d`` is the body-frame riser drive of the
+reported valves (:func:`agas_sim.core.dynamics.riser_drive`, fully contracted or fully
+vented) and psi the compass heading. With all risers pressurised the canopy drifts:
+V_A,h = 0.
+
+Off steady state the apparent mass makes the canopy lag the wind: eqs 7-8 give
+(m + alpha11) dV_G,h/dt = F_c - (D / V) V_A,h, so the air-relative velocity carries a lag term
+-tau_h dV_G,h/dt with tau_h = (m + alpha11) / (rho C_D S V / 2) (about 1.2 s for the C-9):
+
+    V_W = V_G,h - V_A,h,steady + tau_h a_h
+
+with the acceleration a_h the backward difference of the GPS velocities. (Without it a canopy
+descending through a strong shear reads a wind error of dw/dz w_d tau_h, ~0.2 m/s in the
+Monte Carlo's layered winds, which the correction below carries to the ground.)
 
 **Filter.** Per drop a two-state Kalman filter whose state is the forecast's error at the
 canopy, e = w - w_forecast(z) (east, north), m/s: the forecast carries the wind's shear and
@@ -48,6 +61,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from agas_sim.core import atmosphere
 from agas_sim.core.altitude_tables import AltitudeTable
 from agas_sim.core.dynamics import PlantParams, drive_to_enu, riser_drive, steady_descent_rate
 
@@ -87,13 +101,24 @@ class WindEstimatorParams:
 
 
 def air_velocity_en(plant: PlantParams, vented: np.ndarray, yaw: np.ndarray,
-                    altitude_m: np.ndarray, glide_ratio: np.ndarray) -> np.ndarray:
-    """Steady air-relative horizontal velocity (n, 2), m/s, the reported valves give: g_c d w_d
-    rotated into ENU by the heading (module docstring; eqs 10, 17)."""
+                    altitude_m: np.ndarray) -> np.ndarray:
+    """Steady air-relative horizontal velocity (n, 2), m/s, the reported valves give: k_c V d
+    rotated into ENU by the heading (module docstring; eqs 9-17)."""
     drive = riser_drive(vented, (~vented).astype(float), plant.dual_input_factor)   # (n, 2)
     enu = drive_to_enu(drive.T, np.cos(yaw), np.sin(yaw)).T
-    w_d = steady_descent_rate(plant, np.maximum(altitude_m, 0.0))
-    return enu * (glide_ratio * w_d)[:, None]
+    share = plant.control_force_ratio ** 2 * (drive * drive).sum(axis=1)         # k_c^2 |d|^2
+    airspeed = steady_descent_rate(plant, np.maximum(altitude_m, 0.0)) * (1.0 - share) ** -0.25
+    return enu * (plant.control_force_ratio * airspeed)[:, None]
+
+
+def lag_time_s(plant: PlantParams, altitude_m: np.ndarray) -> np.ndarray:
+    """Horizontal time constant tau_h = (m + alpha11) / (rho C_D S V / 2) (n,), s, at the
+    uncontrolled steady descent (eqs 7-8, 10; module docstring)."""
+    z = np.maximum(altitude_m, 0.0)
+    rho = atmosphere.density(z + plant.ground_altitude_m)
+    speed = steady_descent_rate(plant, z)
+    return (plant.mass_kg + rho * plant.lateral_added_volume_m3) / (
+        rho * plant.half_drag_area_m2 * speed)
 
 
 class WindEstimator:
@@ -106,9 +131,8 @@ class WindEstimator:
         The forecast wind (east, north) of each drop (e.g. a
         :class:`~agas_sim.core.wind.WindTable`).
     plant : PlantParams
-        The drops' plant parameters (mass, drag area, dual-input factor) as planned.
-    glide_ratio : ndarray (n,)
-        Glide ratio of one vented riser (the canopy's ``control_glide_ratio``).
+        The drops' plant parameters (mass, drag area, control force ratio, dual-input
+        factor) as planned.
     dt : float
         Update interval, s.
     top_m : float
@@ -116,11 +140,10 @@ class WindEstimator:
     """
 
     def __init__(self, params: WindEstimatorParams, forecast: AltitudeTable, plant: PlantParams,
-                 glide_ratio: np.ndarray, dt: float, top_m: float):
+                 dt: float, top_m: float):
         self.params = params
         self.forecast = forecast
         self.plant = plant
-        self.glide_ratio = np.asarray(glide_ratio, dtype=float)
         self.dt = dt
         n = plant.n
         self.n = n
@@ -138,6 +161,7 @@ class WindEstimator:
         self.altitude_m = np.full(n, np.nan)        #: altitude of the last update, m
         self._since_change = np.full(n, np.inf)
         self._last_vented = np.zeros((n, 4), bool)
+        self._last_velocity = np.full((n, 2), np.nan)   # GPS velocity of the last valid fix
 
     @property
     def wind_en(self) -> np.ndarray:
@@ -170,15 +194,21 @@ class WindEstimator:
             self.kf.x[rows] = 0.0
             self.kf.P[rows] = self.params.forecast_sigma_mps ** 2 * np.eye(2)
             self.started[rows] = True
-        use = ok & (self._since_change >= self.params.settle_s)
+        use = ok & (self._since_change >= self.params.settle_s) & np.isfinite(
+            self._last_velocity[:, 0])
         if use.any():
             rows = np.flatnonzero(use)
-            air = air_velocity_en(_take(self.plant, rows), vented[rows], yaw[rows], alt[rows],
-                                  self.glide_ratio[rows])
-            z = velocity_enu[rows, :2] - air - self.forecast.take(rows).at(alt[rows])
-            var = velocity_sigma_mps[rows, :2] ** 2 + self.params.model_sigma_mps ** 2
+            plant = _take(self.plant, rows)
+            air = air_velocity_en(plant, vented[rows], yaw[rows], alt[rows])
+            tau = lag_time_s(plant, alt[rows])[:, None]
+            accel = (velocity_enu[rows, :2] - self._last_velocity[rows]) / self.dt
+            z = (velocity_enu[rows, :2] - air + tau * accel
+                 - self.forecast.take(rows).at(alt[rows]))
+            var = ((1.0 + 2.0 * (tau / self.dt) ** 2) * velocity_sigma_mps[rows, :2] ** 2
+                   + self.params.model_sigma_mps ** 2)
             r = var[:, :, None] * np.eye(2)
             self.kf.update(z, self._h, r, rows)
+        self._last_velocity = np.where(ok[:, None], velocity_enu[:, :2], np.nan)
         self._record_layers(ok & self.started, alt)
 
     def _record_layers(self, ok: np.ndarray, alt: np.ndarray) -> None:

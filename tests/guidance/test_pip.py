@@ -26,8 +26,7 @@ def _setup(turn_rate=0.0):
     plant = make_plant([PlantConfig(C9, C9.payload_kg, SHEAR, (0.0, 0.0, 1200.0), 0.3,
                                     turn_rate)], pma.PmaParams(), 50_000_000)
     params = PlantParams.stack([PlantParams.from_canopy(C9, C9.payload_kg, 0.0)])
-    est = WindEstimator(WindEstimatorParams(), WindTable([SHEAR]), params,
-                        np.array([C9.control_glide_ratio]), 1.0, 3000.0)
+    est = WindEstimator(WindEstimatorParams(), WindTable([SHEAR]), params, 1.0, 3000.0)
     return plant, params, est
 
 
