@@ -3,9 +3,9 @@
     ros_ws/scripts/with_env.sh python bench/bench_drop.py [--repeat 3]
 
 Runs `agas drop --json` (five node processes, lock-stepped) and `agas drop --engine core
---json` on the default scenario and prints the `sim_speedup` figures (flight time over the
-wall time from the plant's start to touchdown; process start-up is excluded). Target: >= 50x
-for the graph.
+--json` on the default scenario, with each guidance law (`--law bang_bang`, `--law pip`), and
+prints the `sim_speedup` figures (flight time over the wall time from the plant's start to
+touchdown; process start-up is excluded). Target: >= 50x for the graph, with either law.
 """
 from __future__ import annotations
 
@@ -16,10 +16,11 @@ import statistics
 import subprocess
 
 
-def speedups(engine: str, repeat: int) -> list[float]:
+def speedups(engine: str, law: str, repeat: int) -> list[float]:
     out = []
     for _ in range(repeat):
-        proc = subprocess.run([shutil.which('agas'), 'drop', '--json', '--engine', engine],
+        proc = subprocess.run([shutil.which('agas'), 'drop', '--json', '--engine', engine,
+                               '--law', law],
                               capture_output=True, text=True, timeout=300, check=True)
         out.append(json.loads(proc.stdout)['sim_speedup'])
     return out
@@ -29,10 +30,12 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--repeat', type=int, default=3)
     args = parser.parse_args()
-    for engine, label in (('graph', 'node graph (5 processes)'), ('core', 'batch engine, 1 drop')):
-        runs = speedups(engine, args.repeat)
-        print(f'agas drop, {label:26s} {statistics.median(runs):6.1f}x real time '
-              f'(runs: {", ".join(f"{r:.1f}" for r in runs)})')
+    for law in ('bang_bang', 'pip'):
+        for engine, label in (('graph', 'node graph (5 processes)'),
+                              ('core', 'batch engine, 1 drop')):
+            runs = speedups(engine, law, args.repeat)
+            print(f'agas drop --law {law:9s} {label:26s} {statistics.median(runs):6.1f}x real '
+                  f'time (runs: {", ".join(f"{r:.1f}" for r in runs)})')
 
 
 if __name__ == '__main__':

@@ -22,7 +22,11 @@ itself. At each navigation epoch where no action is being held:
    D(z) = int_0^z w_pred(z') / w_d(z') dz' (steady descent rate w_d of eq. 10,
    :func:`~agas_sim.core.dynamics.steady_descent_rate`), a trapezoid over ``DRIFT_LEVELS``
    levels. The actuators' lags (0.8-1.5 s) are left out of the prediction [simplification].
-5. **Choice.** cost_k = |predicted impact_k - target| + ``input_price_m`` x (new vents of k);
+5. **Filter.** Raw fixes jump by metres from epoch to epoch, and so does every prediction
+   made from them. The neutral prediction is therefore filtered: prior = the impact the
+   action chosen last was predicted to give, measurement = the new neutral prediction, gain
+   ``IMPACT_GAIN``; the candidates keep their predicted shifts from neutral.
+6. **Choice.** cost_k = |predicted impact_k - target| + ``input_price_m`` x (new vents of k);
    a candidate needing more new vents than the gas left (the budget minus the inputs this law
    has used, and what the actuators report) is excluded (hard limit). The cheapest is
    commanded and held for its hold time; neutral (cost = predicted miss) wins when no action
@@ -50,6 +54,9 @@ RISER_SETS = np.array([[0, 0, 0, 0],
                        [1, 1, 0, 0], [0, 1, 1, 0], [0, 0, 1, 1], [1, 0, 0, 1]], dtype=bool)
 #: Coarse prediction steps after the longest hold (the drive and the apparent mass settle).
 SETTLE_STEPS = 1
+#: Gain of the predicted-impact filter (step 5) [chosen: 0.3 takes the perfect-wind CEP from
+#: 27 to 18 m; 0.6 gives 22 m].
+IMPACT_GAIN = 0.3
 #: Altitude levels of the drift integral.
 DRIFT_LEVELS = 41
 
@@ -199,6 +206,7 @@ class PipGuidance:
         self.command = np.zeros((n, 4), bool)       #: risers of the current action
         self.inputs_used = np.zeros(n, int)         #: new vents this law has commanded
         self.predicted_impact_en = np.full((n, 2), np.nan)   #: neutral prediction, m
+        self._expected = np.full((n, 2), np.nan)    # impact the chosen action predicted
         self.active = np.zeros(n, bool)
         self.error_m = np.full(n, np.nan)           #: predicted miss of the neutral action, m
         self.cone_m = np.full(n, np.nan)
@@ -258,6 +266,7 @@ class PipGuidance:
         impacts = predict_impacts(_take(self.plant, rows), state, self.turn_rate_rad_s[rows],
                                   self._risers, self._holds, sub, self.params.step_s)
         self.decisions += rows.size
+        impacts = self._smooth(rows, impacts)
         miss = np.hypot(*(impacts - self.target_en[rows, None, :]).transpose(2, 0, 1))
         new = (self._risers[None] & ~vented[rows, None, :]).sum(axis=2)       # (m, K)
         gas = self.params.gas_budget_inputs - self.inputs_used[rows]
@@ -269,7 +278,19 @@ class PipGuidance:
         self.hold_left[rows] = self._hold_epochs[best]
         self.command[rows] = self._risers[best]
         self.inputs_used[rows] += new[np.arange(rows.size), best]
+        self._expected[rows] = impacts[np.arange(rows.size), best]
         return self._risers[best]
+
+    def _smooth(self, rows, impacts) -> np.ndarray:
+        """Filter the neutral prediction: prior = the impact the last chosen action was
+        predicted to give, measurement = the new neutral prediction (raw fixes jump by
+        metres from epoch to epoch, and so does every prediction from them); the
+        candidates keep their predicted shifts from neutral."""
+        prior = self._expected[rows]
+        known = np.isfinite(prior[:, 0])[:, None]
+        neutral = np.where(known, prior + IMPACT_GAIN * (impacts[:, 0] - prior),
+                           impacts[:, 0])
+        return impacts + (neutral - impacts[:, 0])[:, None, :]
 
 
 class _TakeEstimator:

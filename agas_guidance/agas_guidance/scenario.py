@@ -78,6 +78,7 @@ class Scenario:
     forecast: WindProfile
     actual: WindProfile
     turn_rate_deg_s: float
+    turbulence_w20_mps: float
     gps_model: str
     gps_rate_hz: float
     gps_outage: GpsOutage | None
@@ -165,6 +166,7 @@ def resolve_scenario(f: ScenarioFields, base_dir: str | Path | None = None) -> S
         release_offset_enu_m=offset,
         initial_yaw_rad=math.remainder(math.radians(heading), 2.0 * math.pi),
         forecast=winds['forecast'], actual=winds['actual'], turn_rate_deg_s=float(turn),
+        turbulence_w20_mps=f.turbulence_w20_mps,
         gps_model=gps.model, gps_rate_hz=gps.rate_hz, gps_outage=outage,
         compass_mode=compass.mode, compass_rate_hz=compass.rate_hz, compass_bias_deg=bias,
         guidance_enabled=guidance.enabled, navigation=guidance.navigation,

@@ -11,6 +11,8 @@ dynamics_node:
     turn_rate_deg_s: 1.8          # paper: mean of N(1.8, 1.0) deg/s
     ground_altitude_m: 0.0
     step_s: 0.05
+    turbulence_w20_mps: 0.0       # Dryden turbulence off; light 7.7, moderate 15.4 m/s
+    seed: 0                       # turbulence stream of the drop
     truth_rate_hz: 10.0
     lockstep: false
     sync_rate_hz: 1.0

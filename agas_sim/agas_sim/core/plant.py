@@ -17,6 +17,7 @@ from . import pma
 from .canopy import Canopy, get_canopy
 from .dynamics import (PlantParams, PlantState, dual_scale, ground_crossing, release_state,
                        riser_drive, rk4_step)
+from .turbulence import GustyWind, Turbulence
 from .wind import WindProfile, WindTable, as_wind_profile
 
 
@@ -55,14 +56,18 @@ class Plant:
         Integration step, ns (e.g. 50_000_000 for 0.05 s).
     start_ns : int
         Sim time of the release, ns.
+    turbulence : Turbulence, optional
+        Dryden gusts added to the wind table (:mod:`agas_sim.core.turbulence`); None: none.
     """
 
     def __init__(self, params: PlantParams, wind: WindTable, state: PlantState,
-                 pma_params: pma.PmaParams, dt_ns: int, start_ns: int = 0):
+                 pma_params: pma.PmaParams, dt_ns: int, start_ns: int = 0,
+                 turbulence: Turbulence | None = None):
         if not (isinstance(dt_ns, (int, np.integer)) and 1_000_000 <= dt_ns <= 1_000_000_000):
             raise ValueError(f'dt = {dt_ns!r} ns out of range [1e6, 1e9] ns (0.001-1 s)')
         self.params = params
         self.wind = wind
+        self.turbulence = turbulence
         self.state = state
         self.pma_params = pma_params
         self.actuators = pma.initial_state(params.n, ns_to_s(start_ns))
@@ -129,7 +134,10 @@ class Plant:
         h = self.dt_ns * 1e-9
         before = self.state
         t = self.t
-        after = rk4_step(self.params, before, t, h, self.wind,
+        wind = self.wind
+        if self.turbulence is not None:        # gust held over the step, crossed at the descent
+            wind = GustyWind(wind, self.turbulence.update(before.pos[:, 2], before.vel[:, 2], h))
+        after = rk4_step(self.params, before, t, h, wind,
                          self.drives_at((t, t + 0.5 * h, t + h)))
         touched = np.zeros(self.n, bool)
         below = after.pos[:, 2] <= 0.0
@@ -179,6 +187,8 @@ class PlantConfig:
     initial_yaw_rad: float
     turn_rate_rad_s: float
     ground_altitude_m: float = 0.0
+    turbulence_w20_mps: float = 0.0   #: Dryden intensity (wind at 20 ft); 0: off
+    seed: int = 0                     #: the drop's seed (its turbulence stream)
 
     @classmethod
     def from_parameters(cls, p: dict) -> 'PlantConfig':
@@ -186,7 +196,8 @@ class PlantConfig:
         :class:`WindProfile`, or a file or shipped profile name)."""
         return cls(get_canopy(p['canopy']), p['payload_kg'], as_wind_profile(p['wind_profile']),
                    tuple(p['release_position_m']), p['initial_yaw_rad'],
-                   math.radians(p['turn_rate_deg_s']), p['ground_altitude_m'])
+                   math.radians(p['turn_rate_deg_s']), p['ground_altitude_m'],
+                   p['turbulence_w20_mps'], p['seed'])
 
     def validate(self) -> None:
         """Raise ``ValueError`` naming the field when the configuration cannot be flown."""
@@ -214,4 +225,6 @@ def make_plant(configs: Sequence[PlantConfig], pma_params: pma.PmaParams, dt_ns:
     wind = WindTable([c.wind for c in configs])
     state = release_state(params, np.array([c.release_enu_m for c in configs], dtype=float),
                           np.array([c.initial_yaw_rad for c in configs]), wind)
-    return Plant(params, wind, state, pma_params, dt_ns, start_ns)
+    w20 = np.array([c.turbulence_w20_mps for c in configs], dtype=float)
+    turbulence = Turbulence(w20, [c.seed for c in configs]) if (w20 > 0.0).any() else None
+    return Plant(params, wind, state, pma_params, dt_ns, start_ns, turbulence)

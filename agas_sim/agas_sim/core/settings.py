@@ -34,6 +34,10 @@ class PlantSettings(StrictModel):
     turn_rate_deg_s: float | None = quantity(None, 'constant canopy turn rate, CCW positive '
                                              '(null: drawn per drop from the paper\'s '
                                              'N(1.8, 1.0) deg/s)', 'deg/s', ge=-30.0, le=30.0)
+    turbulence_w20_mps: float = quantity(
+        0.0, 'Dryden turbulence (MIL-F-8785C low-altitude form) of this intensity: the mean '
+        'wind at 20 ft (light 7.7, moderate 15.4, severe 23.1); 0: off', 'm/s',
+        ge=0.0, le=40.0)
 
 
 class DropZone(StrictModel):

@@ -19,6 +19,7 @@ STREAMS = {
     'compass': 2,    # compass dynamic error
     'montecarlo': 3,  # Monte Carlo factor draws of a drop (agas_guidance.montecarlo)
     'wind': 4,       # Monte Carlo synthetic wind-pair noise
+    'turbulence': 5,  # Dryden turbulence innovations (agas_sim.core.turbulence)
 }
 
 

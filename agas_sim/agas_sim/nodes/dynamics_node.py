@@ -33,7 +33,7 @@ from agas_common.qos import CLOCK, LATCHED, SIM_STREAM
 from agas_sim.core import pma
 from agas_sim.core.plant import PlantConfig, make_plant
 from agas_sim.core.schema_tools import param_spec
-from agas_sim.core.settings import DropZone, GpsSettings, PlantSettings, SimSettings
+from agas_sim.core.settings import MAX_SEED, DropZone, GpsSettings, PlantSettings, SimSettings
 
 from .message_arrays import actuator_state_from_msg, ns_to_stamp, odometry, stamp_to_ns
 
@@ -54,6 +54,9 @@ PARAMS = (
         DropZone, 'altitude_m', 'height of the drop-zone ground, the altitude of the air '
         'density (the scenario: the drop-zone origin height) [m]')),
     Param('step_s', 'double', **param_spec(SimSettings, 'step_s')),
+    Param('turbulence_w20_mps', 'double', **param_spec(PlantSettings, 'turbulence_w20_mps')),
+    Param('seed', 'integer', "scenario seed (selects the 'turbulence' random stream)", 0,
+          MAX_SEED),
     Param('truth_rate_hz', 'double', 'rate of /sim/truth and /sim/wind, Hz (a divisor of '
           '1/step_s)', 0.1, 1000.0),
     Param('lockstep', 'bool', 'wait at every sync epoch for the actuator state answering it'),
