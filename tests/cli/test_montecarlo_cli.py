@@ -67,12 +67,30 @@ def test_out_dir_has_json_csv_plot_config_and_exported_drops(agas, tmp_path):
     (['--runs', '-3'], 'runs = -3: must be an integer'),
     (['--workers', '0'], '--workers = 0; allowed: an integer >= 1'),
     (['--export', '3'], '--export needs --out DIR'),
+    (['--compare', 'bang_bang,mpc'], "--compare: law 'mpc' unknown; allowed: bang_bang, pip"),
+    (['--law', 'mpc'], "scenario.guidance.law = 'mpc': must be one of 'bang_bang', 'pip'"),
 ])
 def test_bad_arguments_exit_2_with_one_line(agas, args, message):
     proc = agas('montecarlo', *args)
     assert proc.returncode == 2
     assert message in proc.stderr and len(proc.stderr.strip().splitlines()) == 1
     assert 'Traceback' not in proc.stderr and proc.stdout == ''
+
+
+def test_compare_flies_every_law_on_the_same_drops(agas, tmp_path):
+    config = short_config(tmp_path)
+    plot = tmp_path / 'compare.png'
+    laws = parse_json(agas('montecarlo', '--config', config, '--runs', '6', '--compare',
+                           'bang_bang,pip', '--json', '--plot', str(plot)))
+    assert [s['law'] for s in laws] == ['bang_bang', 'pip']
+    for s in laws:
+        assert KEYS <= set(s) and s['runs'] == 6 and s['outputs']['plot'] == str(plot)
+    one = parse_json(agas('montecarlo', '--config', config, '--runs', '6', '--law', 'pip',
+                          '--json'))
+    assert one['cep_m'] == laws[1]['cep_m'] and one['max_inputs'] == laws[1]['max_inputs']
+    assert plot.stat().st_size > 10_000
+    table = agas('montecarlo', '--config', config, '--runs', '6', '--compare', 'bang_bang,pip')
+    assert table.returncode == 0 and 'bang_bang' in table.stdout and 'CEP' in table.stdout
 
 
 @pytest.mark.parametrize('factors, message', [

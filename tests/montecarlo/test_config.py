@@ -104,3 +104,11 @@ def test_config_files_report_their_path(tmp_path):
         mc.load_config(path)
     with pytest.raises(mc.MonteCarloError, match='cannot read'):
         mc.load_config(tmp_path / 'missing.yaml')
+
+
+def test_the_harder_config_loads_and_is_harder():
+    path = mc.default_config_path().with_name('montecarlo_harder.yaml')
+    hard, paper = mc.load_config(path), mc.load_config(mc.default_config_path())
+    assert hard.runs == paper.runs and hard.seed == paper.seed
+    assert hard.factors['turn_rate_deg_s'].mean > paper.factors['turn_rate_deg_s'].mean
+    assert hard.factors['sa'].mean > paper.factors['sa'].mean
