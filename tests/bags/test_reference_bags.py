@@ -17,7 +17,7 @@ from agas_tools.replay import replay_guidance  # noqa: E402
 
 pytestmark = pytest.mark.ros
 BAGS = Path(__file__).resolve().parents[2] / 'bags'
-REFERENCE = {'sa_on': 'sa', 'sa_off': 'no_sa'}          # bag: GPS model of its drop
+REFERENCE = {'sa_on': 'sa', 'sa_off': 'no_sa', 'pip': 'sa'}   # bag: GPS model of its drop
 
 
 def summary(name: str) -> dict:
