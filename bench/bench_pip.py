@@ -4,7 +4,8 @@
 
 Flies the paper study (montecarlo_paper.yaml, its seed) with `bang_bang` and with `pip` in one
 process (best of --repeat each) and prints both wall times and their ratio (target: pip <=
-3x bang-bang), and the time of pip's decisions: per call of the law's decision (all the drops
+3x bang-bang; also the process CPU times, the fairer figure on a loaded machine), and the
+time of pip's decisions: per call of the law's decision (all the drops
 deciding at that epoch, n x K candidates predicted at once) and per drop decision. The node
 graph's real-time factor with pip: bench/bench_drop.py (target >= 50x).
 """
@@ -33,21 +34,26 @@ def main() -> None:
         return out
 
     pip.PipGuidance._decide = timed
-    walls = {}
+    walls, cpus = {}, {}
     for law in ('bang_bang', 'pip'):
         config = mc.config_from_dict(base.to_doc(), runs=args.runs, law=law)
-        best = None
+        best = cpu = None
         for _ in range(args.repeat):
             calls.clear()
+            c0 = time.process_time()
             r = mc.run_montecarlo(config)
+            c = time.process_time() - c0
             best = r.wall_s if best is None else min(best, r.wall_s)
-        walls[law] = best
+            cpu = c if cpu is None else min(cpu, c)
+        walls[law], cpus[law] = best, cpu
         s = mc.summarize(r)
-        print(f"{law:9s} {args.runs} drops: {best:6.1f} s wall (best of {args.repeat}), "
-              f"CEP {s['cep_m']:.1f} m, inputs {s['mean_inputs']:.1f} / {s['max_inputs']}")
+        print(f"{law:9s} {args.runs} drops: {best:6.1f} s wall, {cpu:6.1f} s CPU (best of "
+              f"{args.repeat}), CEP {s['cep_m']:.1f} m, inputs {s['mean_inputs']:.1f} / "
+              f"{s['max_inputs']}")
     spent = sum(t for t, _ in calls)
     drops = sum(k for _, k in calls)
-    print(f'pip / bang_bang wall: {walls["pip"] / walls["bang_bang"]:.2f}x (target <= 3x)')
+    print(f'pip / bang_bang: wall {walls["pip"] / walls["bang_bang"]:.2f}x, CPU '
+          f'{cpus["pip"] / cpus["bang_bang"]:.2f}x (target <= 3x)')
     print(f'pip decisions: {len(calls)} calls, {drops} drop decisions, {spent:.2f} s '
           f'({100 * spent / walls["pip"]:.0f} % of the wall); {1e3 * spent / len(calls):.2f} ms '
           f'a call ({drops / len(calls):.0f} drops x {len(pip.PipParams().candidates()[1])} '
