@@ -28,9 +28,9 @@ def main() -> None:
     decide = pip.PipGuidance._decide
 
     def timed(self, rows, *a):
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         out = decide(self, rows, *a)
-        calls.append((time.perf_counter() - t0, rows.size))
+        calls.append((time.process_time() - t0, rows.size))
         return out
 
     pip.PipGuidance._decide = timed
@@ -54,8 +54,8 @@ def main() -> None:
     drops = sum(k for _, k in calls)
     print(f'pip / bang_bang: wall {walls["pip"] / walls["bang_bang"]:.2f}x, CPU '
           f'{cpus["pip"] / cpus["bang_bang"]:.2f}x (target <= 3x)')
-    print(f'pip decisions: {len(calls)} calls, {drops} drop decisions, {spent:.2f} s '
-          f'({100 * spent / walls["pip"]:.0f} % of the wall); {1e3 * spent / len(calls):.2f} ms '
+    print(f'pip decisions: {len(calls)} calls, {drops} drop decisions, {spent:.2f} s CPU '
+          f'({100 * spent / cpus["pip"]:.0f} % of the CPU); {1e3 * spent / len(calls):.2f} ms '
           f'a call ({drops / len(calls):.0f} drops x {len(pip.PipParams().candidates()[1])} '
           f'candidates), {1e6 * spent / drops:.0f} us a drop decision')
 

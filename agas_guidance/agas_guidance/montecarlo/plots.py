@@ -35,12 +35,7 @@ def plot_montecarlo(r: MonteCarloResult, tracks: list[dict], path: str | Path) -
     _cdf(fig.add_subplot(2, 2, 2), r)
     _inputs(fig.add_subplot(2, 2, 3), r)
     _tracks(fig.add_subplot(2, 2, 4, projection='3d'), tracks, cfg.base.target_en)
-    fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    return path
+    return _save(fig, path)
 
 
 def plot_compare(results: dict[str, MonteCarloResult], path: str | Path) -> Path:
@@ -68,6 +63,11 @@ def plot_compare(results: dict[str, MonteCarloResult], path: str | Path) -> Path
            title=f"'{first.config.name}': {first.n} drops, seed {first.config.seed}, same drops")
     ax.grid(alpha=0.3)
     ax.legend(loc='upper right', fontsize=8)
+    return _save(fig, path)
+
+
+def _save(fig, path: str | Path) -> Path:
+    import matplotlib.pyplot as plt
     fig.tight_layout()
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
