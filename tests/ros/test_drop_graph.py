@@ -68,8 +68,35 @@ def test_silent_gps_outage_does_not_stop_the_drop(ros_context):
 
 
 def test_pip_law_flies_the_same_drop_in_the_graph_and_the_core(ros_context):
+    """Same drop, same inputs; /guidance/wind and /guidance/predicted_impact carry the core's
+    estimates, epoch by epoch."""
+    from geometry_msgs.msg import PointStamped, TwistWithCovarianceStamped
+
+    from agas_common.qos import SIM_STREAM
+    from agas_sim.nodes.message_arrays import stamp_to_ns
     s = scenario('default', law='pip')
-    graph = fly_in_process(s, ros_context)
-    core = run_drops([s])
+    winds, impacts = {}, {}
+
+    def observe(probe):
+        probe.create_subscription(TwistWithCovarianceStamped, '/guidance/wind', lambda m: winds.
+                                  __setitem__(stamp_to_ns(m.header.stamp), m), SIM_STREAM)
+        probe.create_subscription(PointStamped, '/guidance/predicted_impact', lambda m: impacts.
+                                  __setitem__(stamp_to_ns(m.header.stamp), m), SIM_STREAM)
+
+    graph = fly_in_process(s, ros_context, observer=observe)
+    core = run_drops([s], record=True)
     assert np.linalg.norm(impact(graph) - core.impact_enu_m[0, :2]) < 1.0
     assert graph['control_inputs'] == core.control_inputs[0] > 0
+    log = core.log.arrays()
+    checked = 0
+    for k, t in enumerate(log['t_s']):
+        ns = round(t * 1e9)
+        if ns in winds and ns in impacts and log['flying'][0, k]:
+            w, p = winds[ns], impacts[ns]
+            assert w.header.frame_id == 'map' and w.twist.covariance[0] > 0.0
+            np.testing.assert_allclose([w.twist.twist.linear.x, w.twist.twist.linear.y],
+                                       log['wind_en'][0, k], rtol=0, atol=1e-9)
+            np.testing.assert_allclose([p.point.x, p.point.y], log['predicted_impact_en'][0, k],
+                                       rtol=0, atol=1e-9)
+            checked += 1
+    assert checked > 100
