@@ -78,6 +78,7 @@ class Scenario:
     forecast: WindProfile
     actual: WindProfile
     turn_rate_deg_s: float
+    turbulence_w20_mps: float
     gps_model: str
     gps_rate_hz: float
     gps_outage: GpsOutage | None
@@ -91,6 +92,9 @@ class Scenario:
     deadband_m: float
     axis_threshold: float
     command_timeout_s: float
+    law: str
+    input_price_m: float
+    wind_correlation_length_m: float
     gas_budget_inputs: int
     enforce_budget: bool
     step_s: float
@@ -162,11 +166,14 @@ def resolve_scenario(f: ScenarioFields, base_dir: str | Path | None = None) -> S
         release_offset_enu_m=offset,
         initial_yaw_rad=math.remainder(math.radians(heading), 2.0 * math.pi),
         forecast=winds['forecast'], actual=winds['actual'], turn_rate_deg_s=float(turn),
+        turbulence_w20_mps=f.turbulence_w20_mps,
         gps_model=gps.model, gps_rate_hz=gps.rate_hz, gps_outage=outage,
         compass_mode=compass.mode, compass_rate_hz=compass.rate_hz, compass_bias_deg=bias,
         guidance_enabled=guidance.enabled, navigation=guidance.navigation,
         cone_top_m=guidance.cone_top_m, cone_ground_m=guidance.cone_ground_m,
         deadband_m=guidance.deadband_m, axis_threshold=guidance.axis_threshold,
-        command_timeout_s=guidance.command_timeout_s,
+        command_timeout_s=guidance.command_timeout_s, law=guidance.law,
+        input_price_m=guidance.input_price_m,
+        wind_correlation_length_m=guidance.wind_correlation_length_m,
         gas_budget_inputs=f.pma.gas_budget_inputs, enforce_budget=f.pma.enforce_budget,
         step_s=f.sim.step_s)

@@ -38,6 +38,34 @@ def plot_montecarlo(r: MonteCarloResult, tracks: list[dict], path: str | Path) -
     return _save(fig, path, 100)
 
 
+def plot_compare(results: dict[str, MonteCarloResult], path: str | Path) -> Path:
+    """``agas montecarlo --compare --plot``: the impacts of every law on the same drops, each
+    with its CEP circle. Returns the path written."""
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7.5, 7.5))
+    first = next(iter(results.values()))
+    target = np.asarray(first.config.base.target_en)
+    colours = ('tab:orange', 'tab:blue', 'tab:green', 'tab:red')
+    for (law, r), colour in zip(results.items(), colours, strict=False):
+        rel = r.impact_enu_m[:, :2] - target
+        cep = float(np.median(r.miss_m))
+        ax.plot(rel[:, 0], rel[:, 1], '.', ms=3, color=colour, alpha=0.5)
+        _circle(ax, cep, (0.0, 0.0), color=colour, lw=2.0,
+                label=f'{law}: CEP {cep:.0f} m, inputs {r.control_inputs.mean():.1f} mean / '
+                      f'{r.control_inputs.max()} max')
+    _circle(ax, 50.0, (0.0, 0.0), color='k', lw=1.0, ls='--', label='design goal 50 m')
+    lim = 2.5 * max(float(np.median(r.miss_m)) for r in results.values())
+    ax.set(xlim=(-lim, lim), ylim=(-lim, lim), aspect='equal', xlabel='east of target, m',
+           ylabel='north of target, m',
+           title=f"'{first.config.name}': {first.n} drops, seed {first.config.seed}, same drops")
+    ax.grid(alpha=0.3)
+    ax.legend(loc='upper right', fontsize=8)
+    return _save(fig, path, 100)
+
+
 def _save(fig, path: str | Path, dpi: int) -> Path:
     import matplotlib.pyplot as plt
     fig.tight_layout()
