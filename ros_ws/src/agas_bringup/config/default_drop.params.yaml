@@ -13,6 +13,8 @@ dynamics_node:
     turn_rate_deg_s: 1.1596814716013335
     ground_altitude_m: 100.0
     step_s: 0.05
+    turbulence_w20_mps: 0.0
+    seed: 1
     truth_rate_hz: 2.0
     lockstep: true
     sync_rate_hz: 1.0
@@ -66,6 +68,10 @@ guidance_node:
     deadband_m: 9.144
     axis_threshold: 0.3
     command_timeout_s: 5.0
+    law: bang_bang
+    input_price_m: 8.0
+    wind_correlation_length_m: 300.0
+    gas_budget_inputs: 25
 viz_node:
   ros__parameters:
     target_enu_m:
