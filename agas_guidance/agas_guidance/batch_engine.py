@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from agas_sim.core import pma
-from agas_sim.core.compass import compass_model
+from agas_sim.core.compass import bias_jump, compass_model, with_bias_jump
 from agas_sim.core.frames import GeodeticOrigin, enu_yaw_to_bearing_deg
 from agas_sim.core.gps import gps_model, outage_window_ns
 from agas_sim.core.message_roundtrip import (compass_yaw_received, fix_received, sigma_received,
@@ -112,6 +112,7 @@ class _Group:
                                          plan.trajectory.take(rows), plan.carp_enu_m[rows, 2],
                                          nav, np.array([p[GUIDANCE]['enabled'] for p in params]))
         self.outages = [outage_window_ns(q) for q in gps]
+        self.jump = bias_jump(compass)
         self.yaw_meas = np.zeros(len(rows))
 
     @staticmethod
@@ -161,9 +162,14 @@ def check_rates(params: Sequence[dict]) -> tuple[int, int, int]:
 def build_plant(params: Sequence[dict]) -> Plant:
     """The plant of the drops (their node parameters), released at their CARP plus offset."""
     step_ns = round(_common((p[DYNAMICS]['step_s'] for p in params), 'step_s') * 1e9)
-    actuators = _common((tuple(sorted(p[PMA].items())) for p in params), 'PMA parameters')
-    return make_plant([PlantConfig.from_parameters(p[DYNAMICS]) for p in params],
-                      pma.PmaParams.from_parameters(dict(actuators)), step_ns)
+    actuators = _common((tuple((k, p[PMA][k]) for k in pma.PmaParams.model_fields)
+                         for p in params), 'PMA parameters')
+    plant = make_plant([PlantConfig.from_parameters(p[DYNAMICS]) for p in params],
+                       pma.PmaParams.from_parameters(dict(actuators)), step_ns)
+    faults = pma.PmaFaults.from_parameters(p[PMA] for p in params)
+    if faults is not None:                  # the drops' stuck valves and leaks
+        plant.actuators = pma.initial_state(plant.n, plant.t, faults)
+    return plant
 
 
 def plan_scenarios(scenarios: Sequence[Scenario]) -> Plan:
@@ -218,8 +224,9 @@ def run_drops(scenarios: Sequence[Scenario], record: bool = False,
             t_ns = plant.now_ns
             pos, vel, yaw = truth_received(plant.state.pos, plant.state.vel, plant.state.yaw)
             for g in groups:
-                g.yaw_meas = compass_yaw_received(
-                    g.compass.measure(enu_yaw_to_bearing_deg(yaw[g.rows])))
+                g.yaw_meas = compass_yaw_received(with_bias_jump(
+                    g.compass.measure(enu_yaw_to_bearing_deg(yaw[g.rows])), g.jump,
+                    ns_to_s(t_ns)))
             if k % gps_every == 0:
                 vented = plant.actuators.vented
                 remaining = (pma.inputs_remaining(plant.actuators, plant.pma_params)

@@ -16,6 +16,10 @@ At each navigation update:
 5. Gas: a riser not yet vented costs one input; when the actuators report fewer inputs left
    than new vents wanted, the risers with the larger normalised components are kept, so the
    guidance never commands what the gas could not undo.
+6. Stuck risers (not in the paper; the ``faults`` of docs/faults.md): a riser whose valve did
+   not follow the last command is stuck (:func:`stuck_risers`); it is left as it is, and a
+   riser stuck vented that the law does not want is cancelled by venting the opposite one
+   (:func:`around_stuck`), so the canopy is steered with the others.
 """
 from __future__ import annotations
 
@@ -93,9 +97,31 @@ def limit_to_gas(want: np.ndarray, vented: np.ndarray, remaining: np.ndarray,
     return want & ~(new & ~allowed)
 
 
+def stuck_risers(commanded: np.ndarray, vented: np.ndarray,
+                 remaining: np.ndarray) -> np.ndarray:
+    """Risers (n, 4) whose valve did not follow the last command ``commanded``: reported
+    vented although commanded pressurised (nothing else keeps a riser vented), or reported
+    pressurised although commanded vented while gas is left (``remaining`` != 0: a vent
+    refused for gas leaves none)."""
+    return (vented & ~commanded) | (commanded & ~vented & (remaining != 0)[:, None])
+
+
+#: The riser opposite each riser A, B, C, D (its drive cancels: x = A - C, y = B - D).
+OPPOSITE = np.array([2, 3, 0, 1])
+
+
+def around_stuck(want: np.ndarray, vented: np.ndarray, stuck: np.ndarray) -> np.ndarray:
+    """The vent command given stuck risers: a stuck riser stays as it is, and one stuck vented
+    that ``want`` does not want is cancelled by venting its opposite riser (if not stuck)."""
+    out = np.where(stuck, vented, want)
+    cancel = (stuck & vented & ~want)[:, OPPOSITE] & ~stuck
+    return out | cancel
+
+
 def bang_bang(params: BangBangParams, active: np.ndarray, planned_en: np.ndarray,
               estimate_en: np.ndarray, altitude_m: np.ndarray, release_altitude_m: np.ndarray,
-              yaw: np.ndarray, vented: np.ndarray, remaining: np.ndarray):
+              yaw: np.ndarray, vented: np.ndarray, remaining: np.ndarray,
+              stuck: np.ndarray | None = None):
     """One tracking update for n drops (module docstring).
 
     Returns
@@ -106,6 +132,8 @@ def bang_bang(params: BangBangParams, active: np.ndarray, planned_en: np.ndarray
         Control state after the update.
     error_m, cone_m : ndarray (n,)
         |P_e| and the cone radius, m.
+
+    ``stuck`` (n, 4), optional: risers known to be stuck (:func:`around_stuck`).
     """
     error = planned_en - estimate_en
     error_m = np.hypot(error[:, 0], error[:, 1])
@@ -113,4 +141,6 @@ def bang_bang(params: BangBangParams, active: np.ndarray, planned_en: np.ndarray
     active = update_active(active, error_m, cone_m, params.deadband_m)
     p_body = body_error(error, yaw)
     want = select_risers(p_body, params.axis_threshold) & active[:, None]
+    if stuck is not None:
+        want = around_stuck(want, vented, stuck)
     return limit_to_gas(want, vented, remaining, p_body), active, error_m, cone_m

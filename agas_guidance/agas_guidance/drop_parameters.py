@@ -49,7 +49,7 @@ def drop_parameters(s: Scenario, carp_enu_m) -> dict[tuple[str, str], dict]:
     (the actual release is the CARP plus the scenario's offset), by (package, executable)."""
     release = np.asarray(carp_enu_m) + np.asarray(s.release_offset_enu_m)
     outage = s.gps_outage
-    return {
+    params = {
         DYNAMICS: {'canopy': s.canopy.name, 'payload_kg': s.payload_kg, 'wind_profile': s.actual,
                    'release_position_m': [float(v) for v in release],
                    'initial_yaw_rad': s.initial_yaw_rad, 'turn_rate_deg_s': s.turn_rate_deg_s,
@@ -66,6 +66,32 @@ def drop_parameters(s: Scenario, carp_enu_m) -> dict[tuple[str, str], dict]:
                   'dynamic_fraction': COMPASS_DYNAMIC_FRACTION},
         GUIDANCE: guidance_parameters(s),
     }
+    _add_faults(params, s)
+    return params
+
+
+#: The node publishing each topic a message-loss fault may name.
+PUBLISHER = {'/sim/truth': DYNAMICS, '/gps/fix': GPS, '/gps/vel': GPS,
+             '/compass/heading': COMPASS, '/pma/command': GUIDANCE, '/pma/state': PMA}
+
+
+def _add_faults(params: dict, s: Scenario) -> None:
+    """The scenario's faults as node parameters: the stuck valve to the actuators and to the
+    plant (which extrapolates the valves between answers), the leak to the actuators, the bias
+    jump to the compass, each lost topic to its publisher (``message_loss``: 'topic=p,...')."""
+    f = s.faults
+    stuck = {'stuck_riser': f.stuck_riser.riser if f.stuck_riser else -1,
+             'stuck_from_s': f.stuck_riser.start_s if f.stuck_riser else 0.0}
+    params[DYNAMICS].update(stuck)
+    params[PMA].update(stuck, leak_rate_inputs_per_s=f.gas_leak.rate_inputs_per_s
+                       if f.gas_leak else 0.0,
+                       leak_from_s=f.gas_leak.start_s if f.gas_leak else 0.0)
+    jump = f.compass_bias_jump
+    params[COMPASS].update(bias_jump_start_s=jump.start_s if jump else -1.0,
+                           bias_jump_deg=jump.size_deg if jump else 0.0)
+    for node in set(PUBLISHER.values()):
+        params[node]['message_loss'] = ','.join(
+            f'{loss.topic}={loss.p!r}' for loss in f.message_loss if PUBLISHER[loss.topic] == node)
 
 
 def _origin(s: Scenario) -> dict:

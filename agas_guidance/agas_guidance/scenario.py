@@ -43,6 +43,7 @@ from agas_sim.core.canopy import Canopy, get_canopy
 from agas_sim.core.compass import draw_compass_bias
 from agas_sim.core.frames import GeodeticOrigin
 from agas_sim.core.schema_tools import InputError, load_document, validate
+from agas_sim.core.settings import FaultSettings
 from agas_sim.core.streams import stream
 from agas_sim.core.wind import WindProfile, resolve_wind_profile
 
@@ -94,6 +95,7 @@ class Scenario:
     gas_budget_inputs: int
     enforce_budget: bool
     step_s: float
+    faults: FaultSettings = FaultSettings()     #: injected faults (none by default)
 
     @property
     def ground_altitude_m(self) -> float:
@@ -169,4 +171,4 @@ def resolve_scenario(f: ScenarioFields, base_dir: str | Path | None = None) -> S
         deadband_m=guidance.deadband_m, axis_threshold=guidance.axis_threshold,
         command_timeout_s=guidance.command_timeout_s,
         gas_budget_inputs=f.pma.gas_budget_inputs, enforce_budget=f.pma.enforce_budget,
-        step_s=f.sim.step_s)
+        step_s=f.sim.step_s, faults=f.faults)

@@ -19,8 +19,10 @@ from pydantic.json_schema import SkipJsonSchema
 
 from agas_sim.core.pma import PmaSettings
 from agas_sim.core.schema_tools import StrictModel, param_spec, quantity
-from agas_sim.core.settings import (MAX_SEED, CompassSettings, DropZone, PlantSettings,
-                                    SensorSettings, SimSettings)
+from agas_sim.core.settings import (MAX_SEED, CompassBiasJump, CompassSettings, DropZone,
+                                    FaultSettings, GasLeakFault, GpsOutageSettings,
+                                    PlantSettings, SensorSettings, SimSettings,
+                                    StuckRiserFault)
 
 from .control import (AXIS_THRESHOLD, CONE_GROUND_M, CONE_TOP_M, DEADBAND_M, BangBangParams)
 
@@ -107,6 +109,8 @@ class ScenarioFields(PlantSettings):
     guidance: GuidanceSettings = quantity(GuidanceSettings(), 'the guidance law')
     pma: PmaSettings = quantity(PmaSettings(), 'the actuators\' gas budget')
     sim: SimSettings = quantity(SimSettings(), 'the integration')
+    faults: FaultSettings = quantity(FaultSettings(), 'injected faults (docs/faults.md); the '
+                                     'GPS outage is sensors.gps.outage')
 
     @model_validator(mode='after')
     def _release_height(self):
@@ -301,7 +305,52 @@ PER_DROP_FIELDS = {'wind': 'factor wind', 'turn_rate_deg_s': 'factor turn_rate_d
                    'release.offset_enu_m': 'factor release_offset_m',
                    'release.heading_deg': 'the drawn heading', 'sensors.gps.model': 'factor sa',
                    'sensors.compass.bias_deg': 'factor compass_bias_deg',
-                   'seed': 'the drop seed'}
+                   'seed': 'the drop seed', 'faults': 'the faults section',
+                   'sensors.gps.outage': 'the faults section'}
+
+
+#: Fault kinds a Monte Carlo study draws per drop, with the scenario model whose fields they
+#: draw (ranges from there) and the fields' defaults; a stuck riser's PMA is drawn uniformly.
+MC_FAULTS = {
+    'stuck_riser': (StuckRiserFault, {'start_s': 0.0}),
+    'gas_leak': (GasLeakFault, {'rate_inputs_per_s': 0.1, 'start_s': 0.0}),
+    'compass_bias_jump': (CompassBiasJump, {'start_s': 60.0, 'size_deg': 10.0}),
+    'gps_outage': (GpsOutageSettings, {'start_s': 60.0, 'duration_s': 30.0}),
+}
+
+
+def _fault_kind(kind: str, model, defaults: dict):
+    fields = {}
+    for name, default in defaults.items():
+        spec = param_spec(model, name)
+        unit = model.model_fields[name].json_schema_extra or {}
+        fields[name] = distribution(spec['min'], spec['max'], unit.get('unit', ''), default,
+                                    model.model_fields[name].description.split(' [')[0])
+    return create_model(
+        f'Mc_{kind}', __base__=StrictModel,
+        __doc__=f'Fault {kind!r} drawn per drop: with probability p, values drawn from the '
+                'distributions.',
+        p=(float, quantity(..., 'probability that a drop has this fault (the kinds are '
+                           'exclusive: their p sum to at most 1)', '', ge=0.0, le=1.0)),
+        **fields)
+
+
+def _exclusive(faults):
+    total = sum(getattr(faults, k).p for k in MC_FAULTS if getattr(faults, k) is not None)
+    if total > 1.0 + 1e-12:
+        raise ValueError(f'the fault probabilities p sum to {total:g}; must be at most 1 (a '
+                         'drop has at most one fault)')
+    return faults
+
+
+McFaults = create_model(
+    'McFaults', __base__=StrictModel,
+    __doc__='Faults drawn per drop: at most one kind per drop (a drop without one is a '
+            "'none' drop); the summary reports the CEP per kind.",
+    __namespace__={'exclusive': model_validator(mode='after')(_exclusive)},
+    **{kind: (_fault_kind(kind, *spec) | None,
+              quantity(None, f'fault {kind} (null: never)'))
+       for kind, spec in MC_FAULTS.items()})
 
 
 def _is_set(model, dotted: str) -> bool:
@@ -325,6 +374,7 @@ class MonteCarloFile(StrictModel):
                                         'every drop, without those set per drop: '
                                         + ', '.join(PER_DROP_FIELDS))
     factors: Factors = quantity(Factors(), 'the randomised factors')
+    faults: McFaults = quantity(McFaults(), 'faults drawn per drop (none by default)')
 
     @model_validator(mode='after')
     def _per_drop_fields_and_wind_top(self):

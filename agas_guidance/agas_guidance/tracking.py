@@ -9,7 +9,7 @@ import numpy as np
 
 from agas_sim.core.altitude_tables import AltitudeTable
 
-from .control import BangBangParams, bang_bang
+from .control import BangBangParams, bang_bang, stuck_risers
 from .navigation import Navigator
 
 
@@ -41,6 +41,15 @@ class TrackingGuidance:
         self.cone_m = np.full(n, np.nan)
         self.planned_en = np.full((n, 2), np.nan)
         self.gps_valid = np.zeros(n, bool)
+        self.commanded: np.ndarray | None = None   #: (n, 4) last command, for stuck valves
+        self.stuck = np.zeros((n, 4), bool)          #: risers found stuck so far
+
+    def resume(self, vented: np.ndarray) -> None:
+        """Continue a flight in progress (a restarted guidance node): the actuators report
+        ``vented`` (n, 4); control was on where a riser is vented."""
+        vented = np.asarray(vented, dtype=bool)
+        self.commanded = vented.copy()
+        self.active = vented.any(axis=1) & self.enabled
 
     def epoch(self, fix_enu: np.ndarray, fix_ok: np.ndarray, velocity_enu: np.ndarray,
               yaw_meas: np.ndarray, sigmas: tuple, vented: np.ndarray,
@@ -52,15 +61,19 @@ class TrackingGuidance:
         (``remaining`` < 0: not limited). Without a valid fix the previous state holds: the
         vented risers stay vented and the cone logic is frozen (paper: guidance "holds").
         """
+        if self.commanded is not None:
+            self.stuck |= stuck_risers(self.commanded, vented, remaining)
         self.nav.update(fix_enu, fix_ok, velocity_enu, yaw_meas, *sigmas)
         est = self.nav.position
         alt = np.where(np.isfinite(est[:, 2]), est[:, 2], self.release_altitude_m)
         self.planned_en = self.plan.at(alt)
         vent, active, self.error_m, self.cone_m = bang_bang(
             self.params, self.active, self.planned_en, np.nan_to_num(est[:, :2]), alt,
-            self.release_altitude_m, self.nav.yaw, vented, remaining)
+            self.release_altitude_m, self.nav.yaw, vented, remaining,
+            self.stuck if self.stuck.any() else None)
         self.gps_valid = fix_ok & self.nav.valid
         hold = ~self.gps_valid
         vent = np.where(hold[:, None], vented, vent) & self.enabled[:, None]
         self.active = np.where(hold, self.active, active) & self.enabled
+        self.commanded = vent
         return vent

@@ -8,7 +8,7 @@ the shared scenario block and the factors into :class:`Distribution` objects.
 from __future__ import annotations
 
 import copy
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -112,6 +112,8 @@ class MonteCarloConfig:
     wind_top_m: float
     wind_step_m: float
     base: Scenario                         #: the shared scenario, resolved
+    #: fault kind -> (probability, {field: Distribution}) (schemas.MC_FAULTS; empty: none)
+    faults: dict = field(default_factory=dict)
 
     def allowed(self, name: str) -> tuple[float, float]:
         """Range the draws of factor or wind sub-factor ``name`` are clipped to."""
@@ -122,8 +124,12 @@ class MonteCarloConfig:
         factors = {name: d.to_doc() for name, d in self.factors.items()}
         factors['wind'] = {**{k: d.to_doc() for k, d in self.wind.items()},
                            'top_m': self.wind_top_m, 'step_m': self.wind_step_m}
-        return {'schema': SCHEMA, 'name': self.name, 'runs': self.runs, 'seed': self.seed,
-                'scenario': copy.deepcopy(self.scenario), 'factors': factors}
+        doc = {'schema': SCHEMA, 'name': self.name, 'runs': self.runs, 'seed': self.seed,
+               'scenario': copy.deepcopy(self.scenario), 'factors': factors}
+        if self.faults:
+            doc['faults'] = {kind: {'p': p, **{k: d.to_doc() for k, d in values.items()}}
+                             for kind, (p, values) in self.faults.items()}
+        return doc
 
 
 def load_config(path: str | Path) -> MonteCarloConfig:
@@ -163,8 +169,13 @@ def config_from_dict(doc, runs: int | None = None, seed: int | None = None,
                       else distribution_of(spec))
                for name in FACTORS[1:] for spec in [getattr(f.factors, name)]}
     wind = {name: distribution_of(getattr(f.factors.wind, name)) for name in WIND_FIELDS}
+    faults = {kind: (spec.p, {name: distribution_of(getattr(spec, name))
+                              for name in schemas.MC_FAULTS[kind][1]})
+              for kind in schemas.MC_FAULTS for spec in [getattr(f.faults, kind)]
+              if spec is not None and spec.p > 0.0}
     return MonteCarloConfig(f.name, f.runs, f.seed, copy.deepcopy(doc.get('scenario') or {}),
-                            factors, wind, f.factors.wind.top_m, f.factors.wind.step_m, base)
+                            factors, wind, f.factors.wind.top_m, f.factors.wind.step_m, base,
+                            faults)
 
 
 def _allowed(name: str, wind_top_m: float) -> tuple[float, float]:

@@ -14,10 +14,14 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from agas_sim.core.schema_tools import param_spec
+from agas_sim.core.settings import (CompassBiasJump, FaultSettings, GasLeakFault,
+                                    StuckRiserFault)
 from agas_sim.core.streams import stream
 
+from .. import schemas
 from ..scenario import SCHEMA as SCENARIO_SCHEMA
-from ..scenario import Scenario
+from ..scenario import GpsOutage, Scenario
 from .config import DRAWS, WIND_FIELDS, MonteCarloConfig
 from .wind_pairs import wind_pair
 
@@ -42,6 +46,7 @@ class McDrop:
     index: int
     scenario: Scenario
     values: dict                           #: factor and wind sub-factor values, heading
+    fault: str = 'none'                    #: the fault kind drawn (FAULT_KINDS)
 
     @property
     def forecast_error_mps(self) -> float:
@@ -50,6 +55,41 @@ class McDrop:
         below = a.altitude_m <= self.scenario.release_altitude_m + 1e-9
         d2 = (f.east_mps - a.east_mps) ** 2 + (f.north_mps - a.north_mps) ** 2
         return float(np.sqrt(d2[below].mean()))
+
+
+#: Fault kinds of a drop, by code (:attr:`McDrop.fault`, the results' ``fault_kind``).
+FAULT_KINDS = ('none', *schemas.MC_FAULTS)
+#: Order of the uniform variates of a drop's fault (stream 'faults'); append, never reorder.
+FAULT_DRAWS = ('kind', 'riser') + tuple(f'{kind}.{name}' for kind, (_, fields) in
+                                        schemas.MC_FAULTS.items() for name in fields)
+
+
+def draw_fault(config: MonteCarloConfig, seed: int, scenario: Scenario) -> tuple[str, Scenario]:
+    """The fault of the drop of seed ``seed`` (at most one kind, with the config's
+    probabilities; own stream 'faults', so the factor draws do not change) and its scenario
+    with it. Values are clipped to the fault fields' ranges."""
+    u = dict(zip(FAULT_DRAWS, stream(seed, 'faults').random(len(FAULT_DRAWS)), strict=True))
+    edge = 0.0
+    for kind, (p, dists) in config.faults.items():
+        edge += p
+        if u['kind'] < edge:
+            model = schemas.MC_FAULTS[kind][0]
+            v = {name: float(np.clip(d.sample(u[f'{kind}.{name}']), *_range(model, name)))
+                 for name, d in dists.items()}
+            if kind == 'gps_outage':
+                return kind, replace(scenario, gps_outage=GpsOutage(v['start_s'],
+                                                                    v['duration_s']))
+            if kind == 'stuck_riser':
+                v['riser'] = min(int(4 * u['riser']), 3)
+            block = {'stuck_riser': StuckRiserFault, 'gas_leak': GasLeakFault,
+                     'compass_bias_jump': CompassBiasJump}[kind](**v)
+            return kind, replace(scenario, faults=FaultSettings(**{kind: block}))
+    return 'none', scenario
+
+
+def _range(model, name: str) -> tuple[float, float]:
+    spec = param_spec(model, name)
+    return spec['min'], spec['max']
 
 
 def sample_drops(config: MonteCarloConfig, indices: Sequence[int]) -> list[McDrop]:
@@ -79,7 +119,10 @@ def sample_drops(config: MonteCarloConfig, indices: Sequence[int]) -> list[McDro
             initial_yaw_rad=math.remainder(math.radians(v['heading_deg']), 2.0 * math.pi),
             forecast=forecast, actual=actual, turn_rate_deg_s=v['turn_rate_deg_s'],
             gps_model='sa' if v['sa'] >= 0.5 else 'no_sa', compass_bias_deg=bias)
-        drops.append(McDrop(int(i), scenario, v))
+        fault = 'none'
+        if config.faults:
+            fault, scenario = draw_fault(config, seed, scenario)
+        drops.append(McDrop(int(i), scenario, v, fault))
     return drops
 
 
@@ -98,6 +141,11 @@ def scenario_document(drop: McDrop, config: MonteCarloConfig, forecast_file: str
     sensors = doc.setdefault('sensors', {})
     sensors['gps'] = {**sensors.get('gps', {}), 'model': s.gps_model}
     sensors['compass'] = {**sensors.get('compass', {}), 'bias_deg': s.compass_bias_deg}
+    if drop.fault == 'gps_outage':
+        sensors['gps']['outage'] = {'start_s': s.gps_outage.start_s,
+                                    'duration_s': s.gps_outage.duration_s}
+    elif drop.fault != 'none':
+        doc['faults'] = s.faults.model_dump(exclude_defaults=True)
     return doc
 
 

@@ -15,7 +15,7 @@ import numpy as np
 
 from ..batch_engine import run_drops
 from .config import MonteCarloConfig
-from .drops import VALUE_COLUMNS, sample_drops
+from .drops import FAULT_KINDS, VALUE_COLUMNS, sample_drops
 
 #: Drops flown together in one call of the batch engine, at most (bigger chunks amortise the
 #: per-step overhead; memory: see bench/bench_montecarlo.py).
@@ -36,6 +36,7 @@ class MonteCarloResult:
     flight_time_s: np.ndarray              #: (n,)
     wall_s: float = 0.0
     workers: int = 1
+    fault_kind: np.ndarray | None = None   #: (n,) codes of drops.FAULT_KINDS (0: none)
 
     @property
     def n(self) -> int:
@@ -51,7 +52,8 @@ def _run_chunk(config: MonteCarloConfig, indices: Sequence[int],
             'values': {c: np.array([d.values[c] for d in drops]) for c in VALUE_COLUMNS},
             'forecast_error_mps': np.array([d.forecast_error_mps for d in drops]),
             'impact_enu_m': r.impact_enu_m, 'miss_m': r.miss_m,
-            'control_inputs': r.control_inputs, 'flight_time_s': r.flight_time_s}
+            'control_inputs': r.control_inputs, 'flight_time_s': r.flight_time_s,
+            'fault_kind': np.array([FAULT_KINDS.index(d.fault) for d in drops], dtype=np.int64)}
 
 
 _progress_queue = None
@@ -126,7 +128,8 @@ def run_montecarlo(config: MonteCarloConfig, workers: int = 1, chunk_size: int |
     return MonteCarloResult(config, merged['seeds'][order], values,
                             merged['forecast_error_mps'][order], merged['impact_enu_m'][order],
                             merged['miss_m'][order], merged['control_inputs'][order],
-                            merged['flight_time_s'][order], time.perf_counter() - t0, workers)
+                            merged['flight_time_s'][order], time.perf_counter() - t0, workers,
+                            merged['fault_kind'][order])
 
 
 def _run_shared(config, parts, workers, progress) -> list[dict]:

@@ -12,7 +12,7 @@ import scipy.stats
 
 from ..batch_engine import run_drops
 from .config import FACTORS, MonteCarloConfig, freeze
-from .drops import VALUE_COLUMNS, sample_drops
+from .drops import FAULT_KINDS, VALUE_COLUMNS, sample_drops
 from .runner import MonteCarloResult, run_montecarlo
 
 FT_M = 0.3048
@@ -111,6 +111,11 @@ def summarize(r: MonteCarloResult) -> dict:
         out['by_forecast_age'].append({'age_h': [float(lo), float(hi)], **miss_statistics(
             r.miss_m[inside], r.control_inputs[inside], budget)})
     out['sensitivity'] = sensitivity(r)
+    if r.config.faults:
+        out['by_fault'] = {kind: miss_statistics(r.miss_m[r.fault_kind == code],
+                                                 r.control_inputs[r.fault_kind == code], budget)
+                           for code, kind in enumerate(FAULT_KINDS)
+                           if kind == 'none' or kind in r.config.faults}
     out['paper'] = {'cep_m': 210 * FT_M, 'mean_miss_m': 309 * FT_M, 'mean_inputs': 15,
                     'max_inputs': 33}
     out['wall_s'] = round(r.wall_s, 3)

@@ -300,3 +300,22 @@ def compass_model(parameters, dt: float) -> CompassModel:
                         np.array([q['bias_deg'] for q in parameters], dtype=float),
                         mode=p['mode'], dynamic_fraction=p['dynamic_fraction'], dt=dt,
                         bias_limit_deg=p['bias_limit_deg'])
+
+
+def bias_jump(parameters) -> tuple[np.ndarray, np.ndarray] | None:
+    """The compass-bias jump fault (``faults.compass_bias_jump``) of the drops whose
+    compass_node parameters are ``parameters``: (start s (n,), size deg (n,)), start -1 for a
+    drop without one; None if no drop has one."""
+    start = np.array([float(q.get('bias_jump_start_s', -1.0)) for q in parameters])
+    if (start < 0.0).all():
+        return None
+    return start, np.array([float(q.get('bias_jump_deg', 0.0)) for q in parameters])
+
+
+def with_bias_jump(bearing_deg: np.ndarray, jump, t_s: float) -> np.ndarray:
+    """Measured bearings (n,) deg with the bias jump ``jump`` (:func:`bias_jump`) added from
+    its start on: a step in the static error at sim time ``t_s``; unchanged without one."""
+    if jump is None:
+        return bearing_deg
+    start, size = jump
+    return wrap_bearing_deg(bearing_deg + np.where((start >= 0.0) & (t_s >= start), size, 0.0))

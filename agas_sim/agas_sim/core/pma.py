@@ -19,6 +19,12 @@ Model (reconstructed, see docs/plant.md):
 * an optional command watchdog re-pressurises every riser at ``deadline`` if no newer command
   arrived (pre-paid gas, so always possible).
 
+Faults (:class:`PmaFaults`, the scenario's ``faults`` block; none by default): a **stuck**
+riser keeps, from its time on, the valve state it has then (it neither vents nor
+re-pressurises, the watchdog included); a **leak** drains the gas not yet reserved at a
+constant rate, so fewer vents can be accepted (the gas reserved for undoing the vents already
+accepted is kept: a reconstruction, the paper has no leak).
+
 The state at any time is a closed-form function of the state at the last command
 (:func:`at_time`), so the dynamics node and the batch engine evaluate the very same numbers at
 every integration sub-step without exchanging messages in between. Arrays are ``(n, 4)`` over
@@ -78,6 +84,38 @@ class PmaParams(ParamsModel, PmaSettings):
 
 
 @dataclass(frozen=True)
+class PmaFaults:
+    """Actuator faults of n drops: stuck valves and gas leaks (module docstring)."""
+
+    stuck_from: np.ndarray   #: (n, 4) s, time from which each riser's valve is stuck (inf: never)
+    leak_rate: np.ndarray    #: (n,) inputs/s of gas lost
+    leak_from: np.ndarray    #: (n,) s, start of the leak
+
+    @classmethod
+    def from_parameters(cls, ps) -> 'PmaFaults | None':
+        """The faults of the nodes' parameters ``ps`` (one mapping per drop; keys
+        ``stuck_riser`` (-1: none), ``stuck_from_s``, ``leak_rate_inputs_per_s``,
+        ``leak_from_s``); None if no drop has one."""
+        ps = list(ps)
+        stuck = np.full((len(ps), 4), np.inf)
+        for i, p in enumerate(ps):
+            if p.get('stuck_riser', -1) >= 0:
+                stuck[i, p['stuck_riser']] = p['stuck_from_s']
+        rate = np.array([float(p.get('leak_rate_inputs_per_s', 0.0)) for p in ps])
+        if np.isinf(stuck).all() and not rate.any():
+            return None
+        return cls(stuck, rate, np.array([float(p.get('leak_from_s', 0.0)) for p in ps]))
+
+    def stuck(self, t) -> np.ndarray:
+        """(n, 4) bool: the valves stuck at time(s) ``t`` (scalar or (n, 1))."""
+        return self.stuck_from <= t
+
+    def leaked(self, t: float) -> np.ndarray:
+        """(n,) inputs of gas lost by time ``t``, s."""
+        return self.leak_rate * np.maximum(t - self.leak_from, 0.0)
+
+
+@dataclass(frozen=True)
 class PmaState:
     """Actuator state of n drops at the last valve change (arrays, see module docstring)."""
 
@@ -86,24 +124,30 @@ class PmaState:
     t0: np.ndarray           #: (n, 4) s, time of each riser's last valve change
     inputs_used: np.ndarray  #: (n,) int, vents accepted so far
     deadline: np.ndarray     #: (n,) s, watchdog deadline (inf: none)
+    faults: PmaFaults | None = None   #: None: healthy actuators
+    leaked: np.ndarray | None = None  #: (n,) inputs of gas leaked by the last command
 
     @property
     def n(self) -> int:
         return self.vented.shape[0]
 
 
-def initial_state(n: int, t: float = 0.0) -> PmaState:
+def initial_state(n: int, t: float = 0.0, faults: PmaFaults | None = None) -> PmaState:
     """All four risers pressurised (after canopy inflation), no input used."""
     return PmaState(vented=np.zeros((n, 4), bool), c0=np.ones((n, 4)),
                     t0=np.full((n, 4), float(t)), inputs_used=np.zeros(n, np.int64),
-                    deadline=np.full(n, np.inf))
+                    deadline=np.full(n, np.inf), faults=faults,
+                    leaked=None if faults is None else faults.leaked(float(t)))
 
 
 def inputs_remaining(state: PmaState, params: PmaParams) -> np.ndarray:
     """Vents the gas left can still undo, (n,); -1 where the budget is not enforced."""
     if not params.enforce_budget:
         return np.full(state.n, -1, np.int64)
-    return np.maximum(params.gas_budget_inputs - state.inputs_used, 0)
+    if state.leaked is None:
+        return np.maximum(params.gas_budget_inputs - state.inputs_used, 0)
+    budget = np.floor(params.gas_budget_inputs - state.leaked).astype(np.int64)
+    return np.maximum(budget - state.inputs_used, 0)
 
 
 def _contraction(vented, c0, t0, t, params: PmaParams) -> np.ndarray:
@@ -120,6 +164,8 @@ def _expire_watchdog(state: PmaState, t, params: PmaParams) -> tuple[PmaState, n
     dl = np.where(np.isfinite(state.deadline), state.deadline, 0.0)[:, None]
     c_dl = _contraction(state.vented, state.c0, state.t0, dl, params)
     changed = expired[:, None] & state.vented
+    if state.faults is not None:
+        changed &= ~state.faults.stuck(dl)
     return replace(state, vented=state.vented & ~changed,
                    c0=np.where(changed, c_dl, state.c0),
                    t0=np.where(changed, dl, state.t0),
@@ -208,6 +254,10 @@ def apply_command(state: PmaState, params: PmaParams, t: float, vent: np.ndarray
     if not np.all(np.isfinite(timeout) & (timeout >= 0.0)):
         raise ValueError(f'timeout_s = {timeout_s!r}; allowed: finite, >= 0 s')
     state, fired = _expire_watchdog(state, t, params)
+    faults = state.faults
+    if faults is not None:                      # stuck valves keep their state; gas leaks
+        vent = np.where(faults.stuck(t), state.vented, vent)
+        state = replace(state, leaked=faults.leaked(t))
     new = vent & ~state.vented
     refused = np.zeros_like(new)
     if params.enforce_budget:
@@ -224,8 +274,8 @@ def apply_command(state: PmaState, params: PmaParams, t: float, vent: np.ndarray
                     c0=_contraction(state.vented, state.c0, state.t0, t, params),
                     t0=np.full_like(state.t0, t),
                     inputs_used=state.inputs_used + new.sum(axis=1),
-                    deadline=np.where(timeout > 0.0, quantise_time(t + timeout), np.inf)
-                    ), status, refused
+                    deadline=np.where(timeout > 0.0, quantise_time(t + timeout), np.inf),
+                    faults=faults, leaked=state.leaked), status, refused
 
 
 def quantise_time(t_s):
@@ -233,10 +283,13 @@ def quantise_time(t_s):
     return np.round(np.asarray(t_s, dtype=float) * 1e9) * 1e-9
 
 
-def from_message(vented, contraction, t: float, inputs_used, deadline) -> PmaState:
-    """Rebuild the state right after a command at ``t`` from what ActuatorState carries."""
+def from_message(vented, contraction, t: float, inputs_used, deadline,
+                 faults: PmaFaults | None = None) -> PmaState:
+    """Rebuild the state right after a command at ``t`` from what ActuatorState carries (and
+    the actuators' ``faults``, which the message does not carry)."""
     vented = np.asarray(vented, dtype=bool).reshape(-1, 4)
     return PmaState(vented=vented, c0=np.asarray(contraction, dtype=float).reshape(-1, 4),
                     t0=np.full(vented.shape, float(t)),
                     inputs_used=np.asarray(inputs_used, dtype=np.int64).reshape(-1),
-                    deadline=np.asarray(deadline, dtype=float).reshape(-1))
+                    deadline=np.asarray(deadline, dtype=float).reshape(-1), faults=faults,
+                    leaked=None if faults is None else faults.leaked(float(t)))

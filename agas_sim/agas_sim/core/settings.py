@@ -96,3 +96,60 @@ class SimSettings(StrictModel):
 
     step_s: float = quantity(0.05, 'integration step (RK4), the same in every shell', 's',
                              ge=0.001, le=0.5)
+
+
+# ----------------------------------------------------------------------------------------
+# Faults (the scenario's ``faults`` block; the GPS outage stays in sensors.gps.outage)
+# ----------------------------------------------------------------------------------------
+#: Topics a ``faults.message_loss`` entry may name: what the drop's nodes publish in the
+#: lock-step loop.
+LOSSY_TOPICS = ('/sim/truth', '/gps/fix', '/gps/vel', '/compass/heading', '/pma/command',
+                '/pma/state')
+#: Highest loss probability of a topic (at 1 nothing would ever arrive).
+MAX_LOSS_P = 0.9
+
+
+class StuckRiserFault(StrictModel):
+    """One PMA whose valve sticks: from ``start_s`` on it neither vents nor re-pressurises."""
+
+    riser: int = quantity(..., 'index of the stuck PMA: 0 = A (body +x), 1 = B (+y), 2 = C '
+                          '(-x), 3 = D (-y)', '', ge=0, le=3)
+    start_s: float = quantity(0.0, 'sim time from which the valve is stuck in the state it '
+                              'has then', 's', ge=0.0, le=1.0e5)
+
+
+class GasLeakFault(StrictModel):
+    """A leaking gas supply: the budget shrinks at a constant rate from ``start_s`` on."""
+
+    rate_inputs_per_s: float = quantity(..., 'gas lost, in control inputs per second',
+                                        'inputs/s', ge=0.0, le=100.0)
+    start_s: float = quantity(0.0, 'sim time at which the leak starts', 's', ge=0.0, le=1.0e5)
+
+
+class CompassBiasJump(StrictModel):
+    """A step in the compass bias: from ``start_s`` on the bearing is off by ``size_deg`` more."""
+
+    start_s: float = quantity(..., 'sim time of the jump', 's', ge=0.0, le=1.0e5)
+    size_deg: float = quantity(..., 'bias added to the bearing from then on', 'deg',
+                               ge=-180.0, le=180.0)
+
+
+class MessageLossFault(StrictModel):
+    """Messages of one topic lost with probability ``p`` each (every publication, re-sends
+    included), drawn from the scenario seed."""
+
+    topic: Literal[LOSSY_TOPICS] = quantity(..., 'topic whose messages are lost')
+    p: float = quantity(..., 'probability that a message is lost', '', ge=0.0, le=MAX_LOSS_P)
+
+
+class FaultSettings(StrictModel):
+    """Injected faults (every one off by default)."""
+
+    stuck_riser: StuckRiserFault | None = quantity(None, 'a stuck PMA valve (null: none)')
+    gas_leak: GasLeakFault | None = quantity(None, 'a leaking gas supply (null: none)')
+    compass_bias_jump: CompassBiasJump | None = quantity(None, 'a step in the compass bias '
+                                                         '(null: none)')
+    message_loss: list[MessageLossFault] = quantity([], 'lost messages, per topic (graph '
+                                                    'only: the lock-step re-sends absorb '
+                                                    'them, see docs/faults.md)',
+                                                    max_length=len(LOSSY_TOPICS))

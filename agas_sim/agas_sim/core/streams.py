@@ -19,6 +19,7 @@ STREAMS = {
     'compass': 2,    # compass dynamic error
     'montecarlo': 3,  # Monte Carlo factor draws of a drop (agas_guidance.montecarlo)
     'wind': 4,       # Monte Carlo synthetic wind-pair noise
+    'faults': 5,     # Monte Carlo fault draws of a drop (kind, riser, values)
 }
 
 
