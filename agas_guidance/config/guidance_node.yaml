@@ -20,3 +20,5 @@ guidance_node:
     axis_threshold: 0.3           # [paper]
     command_timeout_s: 5.0        # PMA watchdog: re-pressurise if guidance goes silent
     world_frame: map
+    recover_timeout_s: 5.0        # a restarted node waits this long for the plant's state
+    message_loss: ''              # faults (docs/faults.md), e.g. '/pma/command=0.2'

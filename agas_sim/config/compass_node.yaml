@@ -9,3 +9,6 @@ compass_node:
     bias_limit_deg: 2.0            # paper: AHRS static error 2 deg
     dynamic_fraction: 0.02         # paper: dynamic component 2 %
     frame_id: compass_link
+    bias_jump_start_s: -1.0        # faults (docs/faults.md): -1 = no bias jump
+    bias_jump_deg: 0.0
+    message_loss: ''               # e.g. '/compass/heading=0.2'

@@ -20,3 +20,6 @@ dynamics_node:
     autostart: true
     world_frame: map
     body_frame: base_link
+    stuck_riser: -1               # faults (docs/faults.md): -1 = no stuck valve
+    stuck_from_s: 0.0
+    message_loss: ''              # e.g. '/sim/truth=0.2'

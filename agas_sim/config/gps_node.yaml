@@ -13,3 +13,4 @@ gps_node:
     outage_start_s: -1.0           # -1 = no outage
     outage_duration_s: 0.0
     outage_mode: no_fix            # no_fix | silent
+    message_loss: ''               # faults (docs/faults.md), e.g. '/gps/fix=0.2'

@@ -7,3 +7,9 @@ pma_node:
     gas_budget_inputs: 25            # paper: the prototype could provide about 25 inputs
     enforce_budget: true
     publish_rate_hz: 10.0
+    stuck_riser: -1                  # faults (docs/faults.md): -1 = no stuck valve
+    stuck_from_s: 0.0
+    leak_rate_inputs_per_s: 0.0      # no leak
+    leak_from_s: 0.0
+    recover_timeout_s: 5.0           # a restarted node waits this long for the plant's state
+    message_loss: ''                 # e.g. '/pma/state=0.2'

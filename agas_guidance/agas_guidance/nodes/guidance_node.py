@@ -13,6 +13,15 @@ and publishes one ``/pma/command`` stamped with the epoch (every epoch, also whe
 a ``/guidance/status``. An epoch is processed only when all its inputs are in, so the node
 takes the same decisions as the batch engine whatever the message timing; inputs re-sent for
 the last epoch are answered with the same command.
+
+A lifecycle node (:class:`agas_common.lifecycle.ManagedNode`): configure reads and checks the
+parameters and plans, activate starts publishing. **Restart** (docs/faults.md): the node keeps
+nothing on disk. A node that has processed no epoch yet and gets the inputs of a later epoch
+than the release is a restarted one: it rebuilds the plan from its parameters (the same plan),
+the gas left and the valve states from the actuator state the plant flies with (the latched
+``/sim/actuators``: the answer to the last command before it died; control is on if a riser
+is vented), and its navigation from the next fixes. Faults: ``message_loss`` on
+``/pma/command``.
 """
 from __future__ import annotations
 
@@ -22,12 +31,15 @@ import numpy as np
 from agas_interfaces.msg import ActuatorCommand, ActuatorState, GuidanceStatus
 from geometry_msgs.msg import PoseStamped, TwistWithCovarianceStamped
 from nav_msgs.msg import Path
-from rclpy.node import Node
+from rclpy.clock import Clock, ClockType
 from sensor_msgs.msg import Imu, NavSatFix, NavSatStatus
 
+from agas_common.faults import parse_message_loss, publisher
+from agas_common.lifecycle import ManagedNode
 from agas_common.node_main import spin_node
 from agas_common.params import Param, declare_parameters
 from agas_common.qos import COMMAND, LATCHED, SIM_STREAM
+from agas_common.recovery import LatchedWait
 from agas_guidance.control import BangBangParams
 from agas_guidance.navigation import Navigator
 from agas_guidance.planner import PlanRequest, plan_drops
@@ -64,6 +76,10 @@ PARAMS = (
     Param('axis_threshold', 'double', **param_spec(GuidanceSettings, 'axis_threshold')),
     Param('command_timeout_s', 'double', **param_spec(GuidanceSettings, 'command_timeout_s')),
     Param('world_frame', 'string', 'ENU world frame id of the plan and status'),
+    Param('recover_timeout_s', 'double', 'wall time a restarted node waits for the plant\'s '
+          'latched /sim/actuators before steering as at the release, s', 0.0, 600.0),
+    Param('message_loss', 'string', "lost /pma/command messages: '/pma/command=p' or '' (a "
+          'fault, docs/faults.md)'),
 )
 
 
@@ -73,11 +89,13 @@ def _validate(p: dict) -> None:
     BangBangParams.from_parameters(p)
 
 
-class GuidanceNode(Node):
+class GuidanceNode(ManagedNode):
     """Guidance computer; see the module docstring."""
 
     def __init__(self, **kwargs):
         super().__init__('guidance_node', **kwargs)
+
+    def configure(self) -> None:
         p = declare_parameters(self, 'agas_guidance', PARAMS, validate=_validate)
         self._p = p
         self._origin = GeodeticOrigin(p['origin_latitude_deg'], p['origin_longitude_deg'],
@@ -94,15 +112,30 @@ class GuidanceNode(Node):
         self._answers: dict[int, ActuatorState] = {}
         self._last_ns: int | None = None         # last epoch processed
         self._last_command: ActuatorCommand | None = None
+        self._resume: ActuatorState | None = None  # a restart: the plant's actuator state
+        self._wait = LatchedWait(self, '/sim/actuators', p['recover_timeout_s'])
+        self._waiting = False                      # holding a restart's first epoch
 
-        self._cmd_pub = self.create_publisher(ActuatorCommand, '/pma/command', COMMAND)
-        self._status_pub = self.create_publisher(GuidanceStatus, '/guidance/status', SIM_STREAM)
-        self._plan_pub = self.create_publisher(Path, '/guidance/plan', LATCHED)
+        self._cmd_pub = publisher(self, ActuatorCommand, '/pma/command', COMMAND,
+                                  parse_message_loss(p['message_loss'], ('/pma/command',)))
+        self._status_pub = self.create_lifecycle_publisher(GuidanceStatus, '/guidance/status',
+                                                           SIM_STREAM)
+        self._plan_pub = self.create_lifecycle_publisher(Path, '/guidance/plan', LATCHED)
         self.create_subscription(NavSatFix, '/gps/fix', self._on_fix, SIM_STREAM)
         self.create_subscription(TwistWithCovarianceStamped, '/gps/vel', self._on_vel,
                                  SIM_STREAM)
         self.create_subscription(Imu, '/compass/heading', self._on_heading, SIM_STREAM)
         self.create_subscription(ActuatorState, '/pma/state', self._on_actuators, SIM_STREAM)
+        self.create_subscription(ActuatorState, '/sim/actuators', self._on_plant_state, LATCHED)
+        self._plan = plan
+        self.create_timer(0.2, self._retry_held, clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+    def _retry_held(self) -> None:
+        if self._waiting:
+            self._try_epochs()
+
+    def activated(self) -> None:
+        plan = self._plan
         self._plan_pub.publish(self._plan_message(plan))
         carp = plan.carp_enu_m[0]
         self.get_logger().info(f'plan: CARP ({carp[0]:.1f}, {carp[1]:.1f}) m at {carp[2]:.0f} m, '
@@ -129,6 +162,11 @@ class GuidanceNode(Node):
             self._answers[stamp_to_ns(msg.command_stamp)] = msg
             self._try_epochs()
 
+    def _on_plant_state(self, msg: ActuatorState) -> None:
+        if self._last_ns is None and msg.command_count:
+            self._resume = msg
+            self._try_epochs()
+
     def _store(self, table: dict, msg) -> None:
         ns = stamp_to_ns(msg.header.stamp)
         if ns % self._period_ns:
@@ -153,7 +191,18 @@ class GuidanceNode(Node):
         fix = self._fixes[ns]
         if fix.status.status >= NavSatStatus.STATUS_FIX and ns not in self._vels:
             return False
-        return self._last_ns is None or self._last_ns in self._answers
+        if self._last_ns is None:
+            return ns == 0 or self._resume is not None or self._gave_up_waiting()
+        return self._last_ns in self._answers
+
+    def _gave_up_waiting(self) -> bool:
+        """A restart without the plant's state: steer as at the release after the wait."""
+        self._waiting = self._wait.holding()
+        if not self._waiting:
+            self.get_logger().warning('started after the release, without a latched '
+                                      '/sim/actuators from the plant: steering as at the '
+                                      'release')
+        return not self._waiting
 
     def _epoch(self, ns: int) -> None:
         fix, heading = self._fixes[ns], self._headings[ns]
@@ -173,6 +222,13 @@ class GuidanceNode(Node):
         yaw = np.array([quaternion_to_yaw((o.x, o.y, o.z, o.w))])
         yaw_sigma = np.sqrt(np.array([heading.orientation_covariance[8]]))
         answer = self._answers.get(self._last_ns) if self._last_ns is not None else None
+        self._waiting = False
+        if self._last_ns is None and self._resume is not None and ns > 0:
+            answer = self._resume
+            self._guidance.resume(np.array([answer.vented], dtype=bool))
+            self.get_logger().info(
+                f'restarted at t={ns * 1e-9:.3f} s: {answer.inputs_used} inputs used, risers '
+                f'vented {list(answer.vented)}, from the plant\'s actuator state')
         vented = np.array([answer.vented if answer else [False] * 4], dtype=bool)
         remaining = np.array([answer.inputs_remaining if answer else -1])
         vent = self._guidance.epoch(pos, np.array([ok]), vel, yaw, (fix_sigma, vel_sigma,

@@ -3,7 +3,7 @@
 Thin shell over :class:`agas_sim.core.compass.CompassModel` (one drop, the scenario seed's
 ``'compass'`` stream). Epochs follow the same rules as gps_node: a measurement at every
 ``/sim/truth`` stamp that is a multiple of ``round(1e9 / rate_hz)`` ns, stamped with it; the
-model steps once per epoch from the first usable one seen (epochs without a usable truth are
+model steps once per epoch from the release (sim time 0) (epochs without a usable truth are
 stepped through with the current true bearing); a re-sent epoch re-publishes its output
 without stepping; older or off-grid stamps are ignored.
 
@@ -30,15 +30,16 @@ import numpy as np
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import Imu
 
+from agas_common.faults import parse_message_loss, publisher
 from agas_common.node_main import spin_node
 from agas_common.params import ConfigError, Param, declare_parameters
 from agas_common.qos import SIM_STREAM
-from agas_sim.core.compass import CompassParams, compass_model
+from agas_sim.core.compass import CompassParams, bias_jump, compass_model, with_bias_jump
 from agas_sim.core.frames import enu_yaw_to_bearing_deg
 from agas_sim.core.message_roundtrip import compass_quaternion
 from agas_sim.core.plant import ns_to_s, period_ns
 from agas_sim.core.schema_tools import param_spec
-from agas_sim.core.settings import MAX_SEED, CompassSettings
+from agas_sim.core.settings import MAX_SEED, CompassBiasJump, CompassSettings
 
 from .message_arrays import ns_to_stamp, odometry_to_arrays
 from .truth_sensor import TruthDrivenSensor
@@ -57,6 +58,12 @@ PARAMS = (
     Param('bias_limit_deg', 'double', **param_spec(CompassParams, 'bias_limit_deg')),
     Param('dynamic_fraction', 'double', **param_spec(CompassParams, 'dynamic_fraction')),
     Param('frame_id', 'string', 'frame of the compass (header.frame_id of /compass/heading)'),
+    Param('bias_jump_start_s', 'double', 'time of a compass-bias jump (a fault, '
+          'docs/faults.md), s of sim time; -1 = none', -1.0,
+          param_spec(CompassBiasJump, 'start_s')['max']),
+    Param('bias_jump_deg', 'double', **param_spec(CompassBiasJump, 'size_deg')),
+    Param('message_loss', 'string', "lost messages: '/compass/heading=p' or '' (a fault, "
+          'docs/faults.md)'),
 )
 
 
@@ -73,6 +80,8 @@ class CompassNode(TruthDrivenSensor):
 
     def __init__(self, **kwargs):
         super().__init__('compass_node', **kwargs)
+
+    def configure(self) -> None:
         p = declare_parameters(self, 'agas_sim', PARAMS, validate=_validate)
         self._p = p
         self._period_ns = period_ns(p['rate_hz'], "parameter 'rate_hz'")
@@ -82,7 +91,9 @@ class CompassNode(TruthDrivenSensor):
         cov[2, 2] = self._model.heading_sigma_rad ** 2
         self._orientation_cov = cov.ravel()
         self._not_provided = np.array([-1.0] + [0.0] * 8)
-        self._pub = self.create_publisher(Imu, '/compass/heading', SIM_STREAM)
+        self._jump = bias_jump([p])
+        self._pub = publisher(self, Imu, '/compass/heading', SIM_STREAM,
+                              parse_message_loss(p['message_loss'], ('/compass/heading',)))
         if p['mode'] == 'perfect' and p['bias_deg'] != 0.0:
             self.get_logger().warning(f"mode 'perfect' ignores bias_deg = {p['bias_deg']:g}")
         self.get_logger().info(
@@ -97,7 +108,8 @@ class CompassNode(TruthDrivenSensor):
             self._model.measure(true_bearing)
 
     def measure(self, ns: int, truth: Odometry) -> list:
-        return [(self._pub, self._heading(ns, self._model.measure(self._true_bearing(truth))))]
+        bearing = self._model.measure(self._true_bearing(truth))
+        return [(self._pub, self._heading(ns, with_bias_jump(bearing, self._jump, ns_to_s(ns))))]
 
     @staticmethod
     def _true_bearing(truth: Odometry) -> np.ndarray:

@@ -12,6 +12,12 @@ answers that epoch arrives (``ActuatorState`` with ``command_stamp == header.sta
 re-publishing the truth every ``resend_period_s`` (wall) in case a late joiner missed it, and
 going on without an answer after ``sync_timeout_s``. The graph then computes exactly what the
 batch engine computes, whatever the machine load (docs/architecture.md).
+
+A lifecycle node (:class:`agas_common.lifecycle.ManagedNode`): configure reads the parameters
+and builds the plant, activate starts publishing (and, with ``autostart``, releases). The
+plant keeps the last actuator answer it flew with on the latched ``/sim/actuators``: the gas
+already spent, for a restarted pma_node or guidance_node. Faults: ``stuck_riser`` /
+``stuck_from_s`` (the stuck valve, also pma_node's), ``message_loss`` on ``/sim/truth``.
 """
 from __future__ import annotations
 
@@ -23,10 +29,11 @@ from agas_interfaces.msg import ActuatorState, Touchdown
 from geometry_msgs.msg import Vector3Stamped
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
-from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
 from std_srvs.srv import Trigger
 
+from agas_common.faults import parse_message_loss, publisher
+from agas_common.lifecycle import ManagedNode
 from agas_common.node_main import spin_node
 from agas_common.params import Param, declare_parameters
 from agas_common.qos import CLOCK, LATCHED, SIM_STREAM
@@ -36,6 +43,7 @@ from agas_sim.core.schema_tools import param_spec
 from agas_sim.core.settings import DropZone, GpsSettings, PlantSettings, SimSettings
 
 from .message_arrays import actuator_state_from_msg, ns_to_stamp, odometry, stamp_to_ns
+from .pma_node import STUCK_PARAMS
 
 PARAMS = (
     Param('canopy', 'string', **param_spec(PlantSettings, 'canopy')),
@@ -68,6 +76,9 @@ PARAMS = (
     Param('autostart', 'bool', 'start at once; otherwise wait for the ~/start service'),
     Param('world_frame', 'string', 'ENU world frame id (REP-105 map)'),
     Param('body_frame', 'string', 'body frame id (REP-105 base_link)'),
+    *STUCK_PARAMS,
+    Param('message_loss', 'string', "lost /sim/truth messages: '/sim/truth=p' or '' (a "
+          'fault, docs/faults.md)'),
 )
 
 
@@ -89,23 +100,30 @@ def _validate(p: dict) -> None:
                          'period (1/truth_rate_hz)')
 
 
-class DynamicsNode(Node):
+class DynamicsNode(ManagedNode):
     """Owns the plant and /clock; see the module docstring."""
 
     def __init__(self, **kwargs):
         super().__init__('dynamics_node', **kwargs)
+
+    def configure(self) -> None:
         p = declare_parameters(self, 'agas_sim', PARAMS, validate=_validate)
         self._p = p
+        self._faults = pma.PmaFaults.from_parameters([p])
         self._pma_params = pma.PmaParams()
         self._plant = make_plant([PlantConfig.from_parameters(p)], self._pma_params,
                                  round(p['step_s'] * 1e9))
         self._truth_every = _steps_per(1.0 / p['truth_rate_hz'], p['step_s'], 'truth')
         self._sync_every = _steps_per(1.0 / p['sync_rate_hz'], p['step_s'], 'sync')
 
-        self._clock_pub = self.create_publisher(ClockMsg, '/clock', CLOCK)
-        self._truth_pub = self.create_publisher(Odometry, '/sim/truth', SIM_STREAM)
-        self._wind_pub = self.create_publisher(Vector3Stamped, '/sim/wind', SIM_STREAM)
-        self._touchdown_pub = self.create_publisher(Touchdown, '/sim/touchdown', LATCHED)
+        self._clock_pub = self.create_lifecycle_publisher(ClockMsg, '/clock', CLOCK)
+        self._truth_pub = publisher(self, Odometry, '/sim/truth', SIM_STREAM,
+                                    parse_message_loss(p['message_loss'], ('/sim/truth',)))
+        self._wind_pub = self.create_lifecycle_publisher(Vector3Stamped, '/sim/wind', SIM_STREAM)
+        self._touchdown_pub = self.create_lifecycle_publisher(Touchdown, '/sim/touchdown',
+                                                              LATCHED)
+        self._actuators_pub = self.create_lifecycle_publisher(ActuatorState, '/sim/actuators',
+                                                              LATCHED)
         self.create_subscription(ActuatorState, '/pma/state', self._on_actuators, SIM_STREAM)
         self.create_service(Trigger, '~/start', self._on_start)
 
@@ -126,7 +144,9 @@ class DynamicsNode(Node):
         self._kick = self.create_guard_condition(self._advance)
         self._tick_timer = self.create_timer(0.01, self._advance, clock=steady)
         self._idle_timer = self.create_timer(0.5, self._publish_clock, clock=steady)
-        if p['autostart']:
+
+    def activated(self) -> None:
+        if self._p['autostart']:
             self.start()
 
     # -- control ---------------------------------------------------------------------------
@@ -169,7 +189,8 @@ class DynamicsNode(Node):
         elif cmd_ns > self._plant.now_ns:
             return
         self._last_command_ns = cmd_ns
-        self._plant.set_actuators(actuator_state_from_msg(msg))
+        self._plant.set_actuators(actuator_state_from_msg(msg, self._faults))
+        self._actuators_pub.publish(msg)
         self._advance()
 
     # -- integration -----------------------------------------------------------------------

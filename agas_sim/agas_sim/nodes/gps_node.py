@@ -4,8 +4,10 @@ Thin shell over :func:`agas_sim.core.gps.make_gps_model` (one drop, the scenario
 ``'gps'`` stream). The node has no timer: it measures at every ``/sim/truth`` message whose
 stamp (integer ns of sim time) is a multiple of its period ``round(1e9 / rate_hz)`` ns, and
 stamps its outputs with that truth stamp (measurement time). The error model steps exactly
-once per epoch, in order, from the first usable epoch seen, so the k-th epoch after it carries
-the k-th error of the pure model (what the batch engine computes):
+once per epoch, in order, from the release (sim time 0), so the k-th epoch carries the k-th
+error of the pure model (what the batch engine computes), also for a node restarted in flight,
+which steps through the epochs it missed (a lifecycle node: configure reads the parameters,
+activate starts publishing):
 
 * a re-sent truth (stamp equal to the last epoch measured) re-publishes the outputs of that
   epoch without stepping; an older stamp or one off the period grid (e.g. touchdown) is
@@ -40,6 +42,7 @@ from geometry_msgs.msg import TwistWithCovarianceStamped
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import NavSatFix, NavSatStatus
 
+from agas_common.faults import parse_message_loss, publisher
 from agas_common.node_main import spin_node
 from agas_common.params import ConfigError, Param, declare_parameters
 from agas_common.qos import SIM_STREAM
@@ -73,6 +76,8 @@ PARAMS = (
           'outage', NO_OUTAGE, MAX_OUTAGE_START_S),
     Param('outage_duration_s', 'double', **param_spec(GpsOutageSettings, 'duration_s')),
     Param('outage_mode', 'string', **param_spec(GpsOutageSettings, 'mode')),
+    Param('message_loss', 'string', "lost messages: '/gps/fix=p,/gps/vel=p' or '' (a fault, "
+          'docs/faults.md)'),
 )
 
 
@@ -89,6 +94,8 @@ class GpsNode(TruthDrivenSensor):
 
     def __init__(self, **kwargs):
         super().__init__('gps_node', **kwargs)
+
+    def configure(self) -> None:
         p = declare_parameters(self, 'agas_sim', PARAMS, validate=_validate)
         self._p = p
         self._period_ns = period_ns(p['rate_hz'], RATE)
@@ -106,9 +113,10 @@ class GpsNode(TruthDrivenSensor):
         self._vel_cov = vel_cov.ravel()
         self._outage = outage_window_ns(p)
 
-        self._fix_pub = self.create_publisher(NavSatFix, '/gps/fix', SIM_STREAM)
-        self._vel_pub = self.create_publisher(TwistWithCovarianceStamped, '/gps/vel',
-                                              SIM_STREAM)
+        losses = parse_message_loss(p['message_loss'], ('/gps/fix', '/gps/vel'))
+        self._fix_pub = publisher(self, NavSatFix, '/gps/fix', SIM_STREAM, losses)
+        self._vel_pub = publisher(self, TwistWithCovarianceStamped, '/gps/vel', SIM_STREAM,
+                                  losses)
         outage = ('no outage' if self._outage is None else
                   f"outage [{p['outage_start_s']:g}, "
                   f"{p['outage_start_s'] + p['outage_duration_s']:g}) s ({p['outage_mode']})")

@@ -74,9 +74,11 @@ def actuator_state_msg(state: pma.PmaState, params: pma.PmaParams, ns: int, comm
     return msg
 
 
-def actuator_state_from_msg(msg: ActuatorState) -> pma.PmaState:
-    """The actuator state right after the command answered by ``msg`` (see pma.from_message)."""
+def actuator_state_from_msg(msg: ActuatorState,
+                            faults: pma.PmaFaults | None = None) -> pma.PmaState:
+    """The actuator state right after the command answered by ``msg`` (see pma.from_message),
+    with the actuators' ``faults`` (which the message does not carry)."""
     deadline_ns = stamp_to_ns(msg.watchdog_deadline)
     return pma.from_message(np.array(msg.vented, bool), np.array(msg.contraction, float),
                             ns_to_s(stamp_to_ns(msg.header.stamp)), msg.inputs_used,
-                            ns_to_s(deadline_ns) if deadline_ns else math.inf)
+                            ns_to_s(deadline_ns) if deadline_ns else math.inf, faults)

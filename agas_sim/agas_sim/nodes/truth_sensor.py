@@ -6,8 +6,8 @@ from __future__ import annotations
 import math
 
 from nav_msgs.msg import Odometry
-from rclpy.node import Node
 
+from agas_common.lifecycle import ManagedNode
 from agas_common.qos import SIM_STREAM
 
 from .message_arrays import stamp_to_ns
@@ -22,7 +22,9 @@ def epochs_due(ns: int, period_ns: int, last_ns: int | None) -> int | None:
     """How many error-model epochs a truth message of stamp ``ns`` completes.
 
     A sensor of period ``period_ns`` measures at every truth stamp that is a multiple of its
-    period; its error model steps once per such epoch, in order, from the first one seen.
+    period; its error model steps once per such epoch, in order, from the release (sim time
+    0), so a sensor that starts late (a restarted node) steps through the epochs it did not
+    see and measures what it would have measured.
 
     Parameters
     ----------
@@ -38,13 +40,13 @@ def epochs_due(ns: int, period_ns: int, last_ns: int | None) -> int | None:
     int or None
         None: no measurement (off the sensor's grid, or older than ``last_ns``);
         0: ``last_ns`` again (a re-sent truth: re-publish, do not step);
-        k >= 1: a new epoch, the k - 1 epochs since ``last_ns`` had no truth (1 for the
-        first epoch seen).
+        k >= 1: a new epoch, the k - 1 epochs since ``last_ns`` (before the first one seen:
+        since the release) had no truth.
     """
     if ns % period_ns:
         return None
     if last_ns is None:
-        return 1
+        return ns // period_ns + 1 if ns >= 0 else None
     if ns < last_ns:
         return None
     return (ns - last_ns) // period_ns
@@ -65,16 +67,17 @@ def truth_problem(msg: Odometry) -> str | None:
     return None
 
 
-class TruthDrivenSensor(Node):
+class TruthDrivenSensor(ManagedNode):
     """A sensor without a timer: it measures at every ``/sim/truth`` message whose stamp is a
     multiple of its period, and stamps its outputs with it.
 
-    The error model steps exactly once per epoch, in order, from the first usable epoch: a
+    The error model steps exactly once per epoch, in order, from the release: a
     re-sent truth (the stamp of the last epoch) re-publishes that epoch's outputs without
     stepping; an older or off-grid stamp is ignored; epochs that had no usable truth are
     stepped through before the next measurement (at most ``MAX_EPOCH_GAP``); a malformed
-    truth is logged (naming the field) and skipped. Subclasses implement :meth:`measure`
-    and :meth:`skip_epochs`, and call :meth:`start_measuring` at the end of ``__init__``.
+    truth is logged (naming the field) and skipped. A lifecycle node: subclasses implement
+    ``configure`` (calling :meth:`start_measuring` at its end), :meth:`measure` and
+    :meth:`skip_epochs`.
     """
 
     def start_measuring(self, period_ns: int) -> None:

@@ -11,6 +11,8 @@
   <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>ament_index_python</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>lifecycle_msgs</exec_depend>
 
   <export>
     <build_type>ament_python</build_type>

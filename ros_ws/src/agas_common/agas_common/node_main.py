@@ -20,6 +20,10 @@ STOP_POLL_S = 0.1
 #: The signals that end a node cleanly (exit code 0).
 STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
+#: Command-line flag (before ``--ros-args``) that starts a lifecycle node unconfigured, for a
+#: launcher to drive its transitions (:mod:`agas_common.lifecycle`).
+MANAGED_FLAG = '--managed'
+
 
 def spin_node(factory: Callable[[], Node], args: list[str] | None = None) -> int:
     """Create the node with ``factory``, spin it until shutdown, and return the exit code.
@@ -40,15 +44,20 @@ def spin_node(factory: Callable[[], Node], args: list[str] | None = None) -> int
     ``Node.destroy_node`` ("guard condition implementation is invalid"). Here a SIGINT or
     SIGTERM only sets a flag, which the spin loop reads at least every :data:`STOP_POLL_S`;
     no exception is ever raised inside a callback and no other thread touches the executor.
+
+    With :data:`MANAGED_FLAG` among the arguments a lifecycle node (``factory`` takes
+    ``autostart``) starts unconfigured and waits for its transitions.
     """
     stop = threading.Event()
     previous = {sig: signal.signal(sig, lambda *_: stop.set()) for sig in STOP_SIGNALS}
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     node = None
     executor = SingleThreadedExecutor()
+    argv = sys.argv if args is None else args
+    managed = MANAGED_FLAG in argv[1:] if args is None else MANAGED_FLAG in argv
     try:
         try:
-            node = factory()
+            node = factory(autostart=False) if managed else factory()
         except ValueError as exc:
             sys.stderr.write(f'error: {exc}\n')
             return EXIT_CONFIG_ERROR
