@@ -29,6 +29,7 @@ from agas_interfaces.msg import ActuatorState, Touchdown
 from geometry_msgs.msg import Vector3Stamped
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
+from rclpy.duration import Duration
 from rosgraph_msgs.msg import Clock as ClockMsg
 from std_srvs.srv import Trigger
 
@@ -42,7 +43,8 @@ from agas_sim.core.plant import PlantConfig, make_plant
 from agas_sim.core.schema_tools import param_spec
 from agas_sim.core.settings import DropZone, GpsSettings, PlantSettings, SimSettings
 
-from .message_arrays import actuator_state_from_msg, ns_to_stamp, odometry, stamp_to_ns
+from .message_arrays import (ACTUATOR_MODEL_FIELDS, actuator_params_from_msg,
+                             actuator_state_from_msg, ns_to_stamp, odometry, stamp_to_ns)
 from .pma_node import STUCK_PARAMS
 
 PARAMS = (
@@ -74,12 +76,27 @@ PARAMS = (
     Param('real_time_factor', 'double', 'sim seconds per wall second; 0 = as fast as possible',
           0.0, 1000.0, read_only=False),
     Param('autostart', 'bool', 'start at once; otherwise wait for the ~/start service'),
+    Param('start_when_subscribed', 'bool', 'start (without the ~/start service) once the drop '
+          'graph is connected: /sim/truth has its two sensor subscribers and /pma/state and '
+          '/pma/command have publishers (a launch file; agas drop uses the service)'),
+    Param('exit_at_touchdown', 'bool', 'end the node (exit code 0) once the touchdown is '
+          'published and acknowledged (a launch file marks the node on_exit: shutdown)'),
     Param('world_frame', 'string', 'ENU world frame id (REP-105 map)'),
     Param('body_frame', 'string', 'body frame id (REP-105 base_link)'),
     *STUCK_PARAMS,
     Param('message_loss', 'string', "lost /sim/truth messages: '/sim/truth=p' or '' (a "
           'fault, docs/faults.md)'),
 )
+
+
+#: What ``start_when_subscribed`` waits for: the truth's subscribers (gps_node, compass_node)
+#: and the publishers of the actuator loop (pma_node's state, guidance_node's commands: the
+#: guidance node creates its publishers after planning). A message lost to a discovery still
+#: under way is recovered by the lock-step re-sends.
+START_TRUTH_SUBSCRIBERS = 2
+START_PUBLISHERS = ('/pma/state', '/pma/command')
+#: Wall time ``exit_at_touchdown`` waits for the touchdown to be acknowledged, s.
+EXIT_ACK_TIMEOUT_S = 2.0
 
 
 def _steps_per(period_s: float, step_s: float, what: str) -> int:
@@ -110,8 +127,9 @@ class DynamicsNode(ManagedNode):
         p = declare_parameters(self, 'agas_sim', PARAMS, validate=_validate)
         self._p = p
         self._faults = pma.PmaFaults.from_parameters([p])
-        self._pma_params = pma.PmaParams()
-        self._plant = make_plant([PlantConfig.from_parameters(p)], self._pma_params,
+        # Until the first actuator answer the risers are pressurised and the time constants
+        # unused; from then on the plant takes them from each ActuatorState (pma_node's).
+        self._plant = make_plant([PlantConfig.from_parameters(p)], pma.PmaParams(),
                                  round(p['step_s'] * 1e9))
         self._truth_every = _steps_per(1.0 / p['truth_rate_hz'], p['step_s'], 'truth')
         self._sync_every = _steps_per(1.0 / p['sync_rate_hz'], p['step_s'], 'sync')
@@ -144,10 +162,15 @@ class DynamicsNode(ManagedNode):
         self._kick = self.create_guard_condition(self._advance)
         self._tick_timer = self.create_timer(0.01, self._advance, clock=steady)
         self._idle_timer = self.create_timer(0.5, self._publish_clock, clock=steady)
+        #: Set after the touchdown with ``exit_at_touchdown``: agas_common.node_main ends.
+        self.exit_requested = False
 
     def activated(self) -> None:
         if self._p['autostart']:
             self.start()
+        elif self._p['start_when_subscribed']:
+            self._wait_timer = self.create_timer(0.1, self._start_when_connected,
+                                                 clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     # -- control ---------------------------------------------------------------------------
     def _on_start(self, _request, response):
@@ -155,6 +178,14 @@ class DynamicsNode(ManagedNode):
         response.message = 'started' if response.success else 'already started'
         self.start()
         return response
+
+    def _start_when_connected(self) -> None:
+        connected = (self.count_subscribers('/sim/truth') >= START_TRUTH_SUBSCRIBERS
+                     and all(self.count_publishers(t) for t in START_PUBLISHERS))
+        if connected and not self._started:
+            self._wait_timer.cancel()
+            self.get_logger().info('drop graph connected: starting')
+            self.start()
 
     def start(self) -> None:
         """Release the canopy: publish the first epoch and start integrating."""
@@ -189,7 +220,8 @@ class DynamicsNode(ManagedNode):
         elif cmd_ns > self._plant.now_ns:
             return
         self._last_command_ns = cmd_ns
-        self._plant.set_actuators(actuator_state_from_msg(msg, self._faults))
+        self._plant.set_actuators(actuator_state_from_msg(msg, self._faults),
+                                  actuator_params_from_msg(msg))
         self._actuators_pub.publish(msg)
         self._advance()
 
@@ -256,6 +288,10 @@ class DynamicsNode(ManagedNode):
         self.get_logger().info(
             f'touchdown at ({msg.position.x:.1f}, {msg.position.y:.1f}) m after '
             f'{msg.flight_time_s:.1f} s')
+        if self._p['exit_at_touchdown']:
+            # the latched touchdown dies with the process: let the subscribers have it first
+            self._touchdown_pub.wait_for_all_acked(Duration(seconds=EXIT_ACK_TIMEOUT_S))
+            self.exit_requested = True
 
     # -- publishing ------------------------------------------------------------------------
     def _publish_clock(self) -> None:
@@ -282,6 +318,12 @@ def _check_actuator_msg(msg: ActuatorState) -> str | None:
         return 'field contraction has a non-finite value; allowed: [0, 1]'
     if np.any((c < 0.0) | (c > 1.0)):
         return f'field contraction = {c.tolist()} outside the allowed range [0, 1]'
+    for name in ACTUATOR_MODEL_FIELDS:
+        spec = param_spec(pma.PmaParams, name)
+        value = float(getattr(msg, name))
+        if not spec['min'] <= value <= spec['max']:     # also NaN
+            return (f"field {name} = {value!r} outside the allowed range "
+                    f"[{spec['min']:g}, {spec['max']:g}] s")
     return None
 
 
