@@ -20,6 +20,10 @@ launch:
     default: 'true'
     description: release once the graph is connected (false - wait for /dynamics_node/start)
 - arg:
+    name: respawn
+    default: 'false'
+    description: restart a node that dies (not the dynamics node, which owns the plant and /clock)
+- arg:
     name: exit_at_touchdown
     default: 'true'
     description: the dynamics node, and so the launch, ends at touchdown
@@ -41,6 +45,8 @@ launch:
     exec: pma_node
     name: pma_node
     output: log
+    respawn: $(var respawn)
+    respawn_delay: 0.5
     param:
     - from: $(find-pkg-share agas_sim)/config/pma_node.yaml
     - from: $(var drop_params)
@@ -50,6 +56,8 @@ launch:
     exec: gps_node
     name: gps_node
     output: log
+    respawn: $(var respawn)
+    respawn_delay: 0.5
     param:
     - from: $(find-pkg-share agas_sim)/config/gps_node.yaml
     - from: $(var drop_params)
@@ -59,6 +67,8 @@ launch:
     exec: compass_node
     name: compass_node
     output: log
+    respawn: $(var respawn)
+    respawn_delay: 0.5
     param:
     - from: $(find-pkg-share agas_sim)/config/compass_node.yaml
     - from: $(var drop_params)
@@ -68,6 +78,8 @@ launch:
     exec: guidance_node
     name: guidance_node
     output: log
+    respawn: $(var respawn)
+    respawn_delay: 0.5
     param:
     - from: $(find-pkg-share agas_guidance)/config/guidance_node.yaml
     - from: $(var drop_params)

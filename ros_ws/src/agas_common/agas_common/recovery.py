@@ -11,8 +11,9 @@ from __future__ import annotations
 
 import time
 
-#: Shortest hold, s: the latched publisher's discovery may lag the first input.
-MIN_HOLD_S = 1.0
+#: Shortest hold, s: the latched publisher's discovery may lag the first input (more than 1 s
+#: was seen on two loaded cores).
+MIN_HOLD_S = 3.0
 
 
 class LatchedWait:

@@ -57,6 +57,15 @@ DROP_TOPICS = tuple(DROP_TOPIC_TYPES)
 #: two cores while the plot and bags still get a smooth track.
 TRUTH_RATE_HZ = 2.0
 REPORT_RATE_HZ = 1.0
+#: Wall time the plant waits for an epoch's answer when dead nodes are respawned (``respawn``),
+#: s: long enough for a new process to start, configure and rebuild its state from the graph,
+#: so that the drop goes on as if nothing had happened.
+RESPAWN_SYNC_TIMEOUT_S = 60.0
+#: Nodes ``--kill`` may name: the drop's and the bag recorder.
+KILLABLE = ('dynamics_node', 'pma_node', 'gps_node', 'compass_node', 'guidance_node',
+            'bag_recorder')
+#: Wall time for a lifecycle transition of every drop node, s.
+TRANSITION_TIMEOUT_S = 60.0
 
 
 class DropFailed(Exception):
@@ -83,6 +92,9 @@ class DropRecord:
     plan: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))    # x, y, z
     epochs: dict = field(default_factory=dict)   # t, estimate (E,3), planned (E,2), ...
     node_exit_codes: dict = field(default_factory=dict)
+    killed: list = field(default_factory=list)    # the --kill faults: {node, t_s}
+    respawns: dict = field(default_factory=dict)  # node -> restarts
+    max_inputs: int = 0                           # most inputs any actuator answer reported
 
     @property
     def miss_m(self) -> float:
@@ -104,6 +116,7 @@ class DropRecord:
             'carp_enu_m': [round(float(v), 3) for v in self.carp_enu_m],
             'gps_model': s.gps_model, 'navigation': s.navigation,
             'node_exit_codes': self.node_exit_codes,
+            **({'killed': self.killed, 'respawns': self.respawns} if self.killed else {}),
         }
 
 
@@ -155,7 +168,7 @@ def _wind_parameter(profile: WindProfile, path: Path) -> str:
 
 
 def node_parameters(scenario: Scenario, carp_enu_m: np.ndarray,
-                    run_dir: Path) -> dict[tuple[str, str], dict]:
+                    run_dir: Path, respawn: bool = False) -> dict[tuple[str, str], dict]:
     """Parameters of every node of the drop, by (package, executable): the drop's
     (:func:`agas_guidance.drop_parameters.drop_parameters`, the mapping the batch engine uses)
     with its wind profiles given by shipped name or written to files in ``run_dir``, and the
@@ -171,7 +184,8 @@ def node_parameters(scenario: Scenario, carp_enu_m: np.ndarray,
         'truth_rate_hz': truth_rate_hz(scenario), 'lockstep': True,
         'sync_rate_hz': scenario.gps_rate_hz,
         # a silent GPS answers no epoch of its outage: do not wait long for those
-        'sync_timeout_s': 0.3 if silent else 5.0, 'autostart': False, 'real_time_factor': 0.0})
+        'sync_timeout_s': 0.3 if silent else RESPAWN_SYNC_TIMEOUT_S if respawn else 5.0,
+        'autostart': False, 'real_time_factor': 0.0})
     params[PMA]['publish_rate_hz'] = REPORT_RATE_HZ
     return params
 
@@ -195,21 +209,25 @@ def drop_launch_file() -> Path:
     return Path(get_package_share_directory(pkg)) / 'launch' / name
 
 
-def launch_drop_graph(graph: NodeGraph, params: dict[tuple[str, str], dict]) -> list[str]:
+def launch_drop_graph(graph: NodeGraph, params: dict[tuple[str, str], dict],
+                      respawn: bool = False) -> list[str]:
     """Start the drop's nodes from drop.launch.yaml with ``params`` (released by the
-    ``/dynamics_node/start`` service, not at touchdown's end: the monitor does both); returns
-    the node names."""
+    ``/dynamics_node/start`` service, not at touchdown's end: the monitor does both), as
+    unconfigured lifecycle nodes for the monitor to configure and activate; ``respawn``: the
+    launch file restarts a node that dies (not the dynamics node). Returns the node names."""
     path = write_drop_params(params, graph.run_dir / DROP_PARAMS_FILE)
     launch = load_launch(drop_launch_file(), {'drop_params': str(path),
                                               'start_when_subscribed': 'false',
-                                              'exit_at_touchdown': 'false'})
-    return [graph.launch(action, capture=True).name for action in launch.nodes]
+                                              'exit_at_touchdown': 'false',
+                                              'respawn': 'true' if respawn else 'false'})
+    return [graph.launch(action, capture=True, managed=True).name for action in launch.nodes]
 
 
 def fly_graph(scenario: Scenario, run_dir: Path | None = None, timeout_s: float = 600.0,
               extra_nodes: dict[tuple[str, str], dict] | None = None,
               traces: bool = True, wait_for: tuple[str, ...] = (),
-              rate: float = 0.0) -> DropRecord:
+              rate: float = 0.0, respawn: bool = False,
+              kills: tuple[tuple[str, float], ...] = ()) -> DropRecord:
     """The drop through the node graph, each node its own process (module docstring).
 
     ``extra_nodes`` (e.g. the bag recorder) are started first, must be up before the plant
@@ -220,7 +238,9 @@ def fly_graph(scenario: Scenario, run_dir: Path | None = None, timeout_s: float 
     :data:`DROP_TOPICS` before the plant starts, so they miss no epoch. The run directory
     (node params, wind files, logs) is removed on success unless ``run_dir`` was given; on
     failure it is kept and named in the error. ``rate`` paces sim time at that many times
-    real time (0: as fast as it goes).
+    real time (0: as fast as it goes). ``respawn`` restarts a drop node that dies (not the
+    dynamics node) and lets the plant wait for it; ``kills`` (node, t) SIGKILL the node when
+    sim time reaches t s after the release (fault injection, docs/faults.md).
     """
     carp = plan_scenarios([scenario]).carp_enu_m[0]
     try:
@@ -230,15 +250,16 @@ def fly_graph(scenario: Scenario, run_dir: Path | None = None, timeout_s: float 
     keep = run_dir is not None
     run_dir = Path(run_dir) if keep else Path(tempfile.mkdtemp(prefix='agas-drop-'))
     extras, graph = NodeGraph(run_dir), NodeGraph(run_dir)
-    params = node_parameters(scenario, carp, run_dir)
+    params = node_parameters(scenario, carp, run_dir, respawn)
     params[DYNAMICS]['real_time_factor'] = float(rate)
     ok = False
     try:
         for (pkg, exe), p in (extra_nodes or {}).items():
             extras.start(pkg, exe, p)
-        names = launch_drop_graph(graph, params)
+        names = launch_drop_graph(graph, params, respawn)
         record = _monitor(scenario, (extras, graph), names +
-                          [exe for _, exe in (extra_nodes or {})], timeout_s, traces, wait_for)
+                          [exe for _, exe in (extra_nodes or {})], timeout_s, traces, wait_for,
+                          names, kills)
         record.release_enu_m = np.asarray(params[('agas_sim', 'dynamics_node')]
                                           ['release_position_m'])
         record.carp_enu_m = carp
@@ -246,7 +267,8 @@ def fly_graph(scenario: Scenario, run_dir: Path | None = None, timeout_s: float 
     finally:
         codes = graph.stop()
         codes.update(extras.stop())
-    bad = {name: code for name, code in codes.items() if code != 0}
+    bad = {name: code for name, code in codes.items()
+           if code != 0 and not any(k['node'] == name for k in record.killed)}
     if bad:
         ok = False
         raise DropFailed(f'node(s) did not exit cleanly: {bad}; logs in {run_dir}')
@@ -257,11 +279,19 @@ def fly_graph(scenario: Scenario, run_dir: Path | None = None, timeout_s: float 
 
 
 def _monitor(scenario: Scenario, graphs: tuple[NodeGraph, ...], names: list[str],
-             timeout_s: float, traces: bool, wait_for: tuple[str, ...]) -> DropRecord:
-    """Wait for the graph (and the ``wait_for`` nodes), start the plant, record until
-    touchdown."""
+             timeout_s: float, traces: bool, wait_for: tuple[str, ...],
+             managed: list[str] = (), kills: tuple[tuple[str, float], ...] = ()) -> DropRecord:
+    """Drive the ``managed`` nodes to active (configure, then activate), wait for the graph
+    (and the ``wait_for`` nodes), start the plant, record until touchdown; ``kills``: the
+    fault schedule (:func:`fly_graph`)."""
+    import os
+    import signal
+
     import rclpy
     from agas_interfaces.msg import ActuatorState, GuidanceStatus, Touchdown
+    from lifecycle_msgs.msg import Transition
+    from lifecycle_msgs.srv import ChangeState
+    from rosgraph_msgs.msg import Clock
     from nav_msgs.msg import Odometry, Path as PathMsg
     from rclpy.context import Context
     from rclpy.executors import SingleThreadedExecutor
@@ -270,7 +300,7 @@ def _monitor(scenario: Scenario, graphs: tuple[NodeGraph, ...], names: list[str]
     from std_msgs.msg import String
     from std_srvs.srv import Trigger
 
-    from agas_common.qos import LATCHED, SIM_STREAM
+    from agas_common.qos import CLOCK, LATCHED, SIM_STREAM
     from agas_sim.nodes.message_arrays import odometry_to_arrays, stamp_to_ns
 
     ctx = Context()
@@ -308,14 +338,36 @@ def _monitor(scenario: Scenario, graphs: tuple[NodeGraph, ...], names: list[str]
                                  lambda msg, name=name: on_announcement(name, msg), LATCHED)
     start = node.create_client(Trigger, '/dynamics_node/start')
     run_dir = graphs[0].run_dir
+    processes = {n.name: n for g in graphs for n in g.nodes}
+    sim_ns = [0]
+    node.create_subscription(Clock, '/clock', lambda m: sim_ns.__setitem__(
+        0, max(sim_ns[0], stamp_to_ns(m.clock))), CLOCK)
+    pending_kills = sorted(kills, key=lambda k: k[1])
+    killed = []
+
+    def kill_due():
+        """SIGKILL the nodes whose time has come (sim time after the release at 0 s)."""
+        while pending_kills and started[0] and sim_ns[0] * 1e-9 >= pending_kills[0][1]:
+            name, t = pending_kills.pop(0)
+            proc = processes[name].proc
+            if proc is not None and proc.poll() is None:
+                os.kill(proc.pid, signal.SIGKILL)
+                killed.append({'node': name, 't_s': round(sim_ns[0] * 1e-9, 3)})
 
     def check_alive():
-        dead = [n for g in graphs for n in g.dead()]
+        kill_due()
+        # a recorder killed on purpose leaves its bag to `agas bag recover`; the drop goes on
+        dead = [n for g in graphs for n in g.dead()
+                if not (n.name == 'bag_recorder' and any(k['node'] == n.name for k in killed))]
         if dead:
             n = dead[0]
-            raise DropFailed(f'{n.name} exited with code {n.returncode} before touchdown: '
-                             f'{n.first_error()} (logs in {run_dir})',
-                             2 if n.returncode == 2 else 1)
+            why = (f'was killed (signal {-n.returncode})' if n.returncode < 0
+                   else f'exited with code {n.returncode}')
+            lost = ' (it owns the plant and /clock: it cannot be respawned)' \
+                if n.name == 'dynamics_node' else ''
+            error = '' if n.returncode < 0 else f': {n.first_error()}'
+            raise DropFailed(f'{n.name} {why} before touchdown{lost}{error} (logs in '
+                             f'{run_dir})', 2 if n.returncode == 2 else 1)
 
     def spin_until(predicate, wall_timeout, what):
         deadline = time.monotonic() + wall_timeout
@@ -338,11 +390,31 @@ def _monitor(scenario: Scenario, graphs: tuple[NodeGraph, ...], names: list[str]
                 and all(set(DROP_TOPICS) <= topics for topics in announced.values())
                 and time.monotonic() - last_announcement[0] >= ANNOUNCE_SETTLE_S)
 
+    def transition(transition_id: int, label: str) -> None:
+        """One lifecycle transition of every managed node, at once."""
+        clients = {n: node.create_client(ChangeState, f'/{n}/change_state') for n in managed}
+        spin_until(lambda: all(c.service_is_ready() for c in clients.values()),
+                   CONNECT_TIMEOUT_S, 'the lifecycle services of the drop nodes')
+        futures = {n: c.call_async(ChangeState.Request(transition=Transition(id=transition_id)))
+                   for n, c in clients.items()}
+        spin_until(lambda: all(f.done() for f in futures.values()), TRANSITION_TIMEOUT_S,
+                   f'the drop nodes to {label}')
+        for n, f in futures.items():
+            if not f.result().success:
+                raise DropFailed(f'{n}: {label} failed: {processes[n].first_error()} (logs '
+                                 f'in {run_dir})', 2)
+        for c in clients.values():
+            node.destroy_client(c)
+
+    started = [False]
     try:
+        transition(Transition.TRANSITION_CONFIGURE, 'configure')
+        transition(Transition.TRANSITION_ACTIVATE, 'activate')
         spin_until(connected, CONNECT_TIMEOUT_S, 'the node graph to connect' + (
             f" and {', '.join(wait_for)} to announce every drop topic" if wait_for else ''))
         future = start.call_async(Trigger.Request())
         spin_until(future.done, 10.0, 'the plant to start')
+        started[0] = True
         t0 = time.perf_counter()
         spin_until(lambda: touchdown, timeout_s, 'touchdown')
         wall = time.perf_counter() - t0
@@ -375,8 +447,12 @@ def _monitor(scenario: Scenario, graphs: tuple[NodeGraph, ...], names: list[str]
            'active': np.array([m.control_active for m in ep]),
            'risers': np.array([list(m.risers) for m in ep], dtype=bool).reshape(-1, 4)}
     truth_arr = np.array(sorted(truth)) if truth else np.zeros((0, 4))
-    return DropRecord(scenario, impact, inputs_at(answers, last), float(td.flight_time_s), wall,
-                      np.zeros(3), np.zeros(3), 'graph', truth_arr, plan_xyz, rec)
+    record = DropRecord(scenario, impact, inputs_at(answers, last), float(td.flight_time_s),
+                        wall, np.zeros(3), np.zeros(3), 'graph', truth_arr, plan_xyz, rec)
+    record.killed = killed
+    record.respawns = {n.name: len(n.exits) for g in graphs for n in g.nodes if n.exits}
+    record.max_inputs = max(answers.values(), default=0)
+    return record
 
 
 def answer_recorder(answers: dict):

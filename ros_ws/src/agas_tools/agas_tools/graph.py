@@ -20,6 +20,8 @@ from pathlib import Path
 
 import yaml
 
+from agas_common.node_main import MANAGED_FLAG
+
 from .launch_file import NodeAction, ros_arguments
 from .runner import resolve_executable
 
@@ -78,11 +80,15 @@ class NodeGraph:
             args=['--ros-args', '--params-file', str(params_file)],
             path=resolve_executable(package, executable)))
 
-    def launch(self, action: NodeAction, capture: bool = False) -> NodeProcess:
-        """Start a launch file's node; ``capture`` sends even ``output: screen`` to its log."""
+    def launch(self, action: NodeAction, capture: bool = False,
+               managed: bool = False) -> NodeProcess:
+        """Start a launch file's node; ``capture`` sends even ``output: screen`` to its log;
+        ``managed`` starts a lifecycle node unconfigured, for the caller to drive
+        (:data:`agas_common.node_main.MANAGED_FLAG`; a respawn brings itself up)."""
         return self._spawn(NodeProcess(
             action.package, action.executable, action.label,
-            self.run_dir / f'{action.label}.log', args=ros_arguments(action, self.run_dir),
+            self.run_dir / f'{action.label}.log',
+            args=[MANAGED_FLAG] * managed + ros_arguments(action, self.run_dir),
             path=resolve_executable(action.package, action.executable),
             screen=action.output == 'screen' and not capture, respawn=action.respawn,
             respawn_delay_s=action.respawn_delay_s,
@@ -90,12 +96,16 @@ class NodeGraph:
 
     def _spawn(self, node: NodeProcess) -> NodeProcess:
         """Start (or restart) ``node``'s process: the one place a node process is created."""
-        mode = 'ab' if node in self.nodes else 'wb'     # a respawn appends to its log
+        respawn = node in self.nodes
+        mode = 'ab' if respawn else 'wb'     # a respawn appends to its log
         log = None if node.screen else open(node.log_path, mode)
+        # A respawned lifecycle node configures and activates itself: whoever drove the first
+        # start's transitions does not know the new process.
+        args = [a for a in node.args if a != MANAGED_FLAG] if respawn else node.args
         try:
             # Own session: a Ctrl-C on the terminal reaches the launcher, which stops the
             # nodes in order, instead of every node at once.
-            node.proc = subprocess.Popen([node.path, *node.args], stdout=log,
+            node.proc = subprocess.Popen([node.path, *args], stdout=log,
                                          stderr=None if log is None else subprocess.STDOUT,
                                          stdin=subprocess.DEVNULL, start_new_session=True,
                                          env=os.environ.copy())

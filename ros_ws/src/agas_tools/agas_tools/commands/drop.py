@@ -31,6 +31,12 @@ def add_parser(sub) -> None:
     p.add_argument('--rate', type=float, default=0.0, metavar='R',
                    help='pace sim time at R times real time so that a person can watch '
                         '(default 0: as fast as it goes)')
+    p.add_argument('--respawn', action='store_true',
+                   help='restart a node that dies with the same parameters (like a launch '
+                        "file's respawn; not the dynamics node); the drop goes on")
+    p.add_argument('--kill', action='append', default=[], metavar='NODE@T',
+                   help='fault injection: SIGKILL node NODE (a drop node or bag_recorder) when '
+                        'sim time reaches T s after the release; repeatable')
     p.add_argument('--write-params', metavar='FILE',
                    help="write the drop's node parameters (the drop_params argument of "
                         'agas_bringup drop.launch.yaml; wind files next to it) and exit')
@@ -78,6 +84,25 @@ def write_params(scenario, file: str) -> int:
     return EXIT_OK
 
 
+def parse_kills(items: list[str], bag: bool) -> tuple[tuple[str, float], ...]:
+    """``['guidance_node@60', ...]`` -> ((node, t), ...); CliError naming the bad entry."""
+    from ..drop_launcher import KILLABLE
+    out = []
+    for item in items:
+        name, _, t = item.partition('@')
+        try:
+            when = float(t)
+        except ValueError:
+            when = float('nan')
+        if name not in KILLABLE or not 0.0 <= when <= 1.0e5:
+            raise CliError(f"--kill {item}: must be NODE@T with NODE one of "
+                           f"{', '.join(KILLABLE)} and T in [0, 100000] s")
+        if name == 'bag_recorder' and not bag:
+            raise CliError(f'--kill {item}: there is no bag_recorder without --bag')
+        out.append((name, when))
+    return tuple(out)
+
+
 def run(args: argparse.Namespace) -> int:
     from agas_guidance.scenario import ScenarioError, load_scenario
 
@@ -91,8 +116,10 @@ def run(args: argparse.Namespace) -> int:
     if args.write_params:
         return write_params(scenario, args.write_params)
     extra, wait_for = {}, tuple(args.wait_for)
-    if args.engine == 'core' and (args.bag or wait_for):
-        raise CliError('--bag and --wait-for need the node graph (--engine graph)')
+    if args.engine == 'core' and (args.bag or wait_for or args.kill or args.respawn):
+        raise CliError('--bag, --wait-for, --kill and --respawn need the node graph '
+                       '(--engine graph)')
+    kills = parse_kills(args.kill, bool(args.bag))
     if args.bag:
         extra = bag_recorder(args.bag, args.bag_storage, args.bag_overwrite)
         wait_for += ('bag_recorder',)
@@ -102,7 +129,7 @@ def run(args: argparse.Namespace) -> int:
         else:
             record = fly_graph(scenario, run_dir=args.out, timeout_s=args.timeout,
                                traces=bool(args.plot), extra_nodes=extra, wait_for=wait_for,
-                               rate=args.rate)
+                               rate=args.rate, respawn=args.respawn, kills=kills)
     except DropFailed as exc:
         sys.stderr.write(f'agas drop: error: {exc}\n')
         return exc.exit_code
@@ -120,6 +147,9 @@ def run(args: argparse.Namespace) -> int:
         f"miss {summary['miss_m']:.1f} m, impact ({summary['impact_enu_m'][0]:.1f}, "
         f"{summary['impact_enu_m'][1]:.1f}) m, {summary['control_inputs']} control inputs, "
         f"flight {summary['flight_time_s']:.1f} s, {summary['sim_speedup']}x real time\n")
+    for k in record.killed:
+        sys.stdout.write(f"fault: {k['node']} killed at t = {k['t_s']:.1f} s, respawned "
+                         f"{record.respawns.get(k['node'], 0)} time(s)\n")
     if args.plot:
         sys.stdout.write(f"plot: {summary['plot']}\n")
     return EXIT_OK
