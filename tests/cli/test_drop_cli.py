@@ -61,7 +61,9 @@ def test_a_node_refusing_its_parameters_stops_the_whole_graph(agas, tmp_path):
                                                    'compass': {'rate_hz': 2.5}}}
     proc = agas('drop', '--scenario', write(tmp_path, doc), '--timeout', '60')
     assert proc.returncode == 2, proc.stderr
-    assert 'gps_node exited with code 2' in proc.stderr and 'rate_hz' in proc.stderr
+    # a lifecycle node: the configure transition fails with the node's one-line reason
+    assert 'gps_node: configure failed' in proc.stderr and 'rate_hz' in proc.stderr
+    assert len(proc.stderr.strip().splitlines()) == 1
     assert 'Traceback' not in proc.stderr
 
 
