@@ -13,6 +13,9 @@ dynamics_node:
     turn_rate_deg_s: 1.1596814716013335
     ground_altitude_m: 100.0
     step_s: 0.05
+    stuck_riser: -1
+    stuck_from_s: 0.0
+    message_loss: ''
     truth_rate_hz: 2.0
     lockstep: true
     sync_rate_hz: 1.0
@@ -25,6 +28,11 @@ pma_node:
     enforce_budget: true
     vent_time_constant_s: 1.5
     pressurise_time_constant_s: 0.8
+    stuck_riser: -1
+    stuck_from_s: 0.0
+    leak_rate_inputs_per_s: 0.0
+    leak_from_s: 0.0
+    message_loss: ''
     publish_rate_hz: 1.0
 gps_node:
   ros__parameters:
@@ -37,6 +45,7 @@ gps_node:
     outage_start_s: -1.0
     outage_duration_s: 0.0
     outage_mode: no_fix
+    message_loss: ''
 compass_node:
   ros__parameters:
     mode: paper
@@ -45,6 +54,9 @@ compass_node:
     bias_deg: -1.3026579145076167
     bias_limit_deg: 2.0
     dynamic_fraction: 0.02
+    bias_jump_start_s: -1.0
+    bias_jump_deg: 0.0
+    message_loss: ''
 guidance_node:
   ros__parameters:
     enabled: true
@@ -66,3 +78,4 @@ guidance_node:
     deadband_m: 9.144
     axis_threshold: 0.3
     command_timeout_s: 5.0
+    message_loss: ''
