@@ -109,3 +109,16 @@ def test_actuator_and_compass_faults_fly_the_same_in_the_graph_and_the_core(agas
     core = run_json(agas, '--scenario', path, '--engine', 'core')
     gap = np.linalg.norm(np.subtract(graph['impact_enu_m'], core['impact_enu_m']))
     assert gap < 1.0 and graph['control_inputs'] == core['control_inputs']
+
+
+def test_a_killed_recorder_does_not_end_the_drop_and_its_bag_is_recovered(agas, tmp_path,
+                                                                          fault_free):
+    bag = tmp_path / 'bag'
+    r = run_json(agas, '--bag', str(bag), '--kill', 'bag_recorder@40')
+    assert [k['node'] for k in r['killed']] == ['bag_recorder']
+    assert r['miss_m'] == pytest.approx(fault_free['miss_m'], abs=1.0)
+    rec = agas('bag', 'recover', str(bag), '--json')
+    assert rec.returncode == 0, rec.stderr
+    assert not json.loads(rec.stdout)['intact']
+    info = json.loads(agas('bag', 'info', str(bag), '--json').stdout)
+    assert info['messages'] > 100 and 30.0 <= info['duration_s'] <= 41.0
