@@ -121,6 +121,11 @@ def _write_outputs(out: Path, config, result, summary: dict, export: list[int]) 
     return files
 
 
+#: Row labels of the faults drawn per drop (summary 'by_fault').
+FAULT_LABELS = {'none': 'no fault', 'stuck_riser': 'stuck riser', 'gas_leak': 'gas leak',
+                'compass_bias_jump': 'bias jump', 'gps_outage': 'GPS outage'}
+
+
 def _report(s: dict) -> str:
     """The human-readable summary."""
     p = s['paper']
@@ -140,6 +145,7 @@ def _report(s: dict) -> str:
     ]
     rows = [(f'SA {k}', v) for k, v in s['by_sa'].items()]
     rows += [(f"age {a['age_h'][0]:g}-{a['age_h'][1]:g} h", a) for a in s['by_forecast_age']]
+    rows += [(FAULT_LABELS[k], v) for k, v in s.get('by_fault', {}).items()]
     for label, v in rows:
         if v['runs']:
             lines.append(f"{label:14s}{v['runs']:>6d}{v['cep_m']:>8.1f}{v['mean_miss_m']:>8.1f}"
