@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from agas_guidance.drop_parameters import DYNAMICS, PMA, drop_parameters
+from agas_guidance.drop_parameters import DYNAMICS, NODES, PMA, drop_parameters
 from agas_guidance.batch_engine import check_rates, plan_scenarios, run_drops
 from agas_guidance.scenario import Scenario
 from agas_sim.core.plant import period_ns
@@ -213,14 +213,17 @@ def launch_drop_graph(graph: NodeGraph, params: dict[tuple[str, str], dict],
                       respawn: bool = False) -> list[str]:
     """Start the drop's nodes from drop.launch.yaml with ``params`` (released by the
     ``/dynamics_node/start`` service, not at touchdown's end: the monitor does both), as
-    unconfigured lifecycle nodes for the monitor to configure and activate; ``respawn``: the
+    the drop's lifecycle nodes (:data:`~agas_guidance.drop_parameters.NODES`) unconfigured,
+    for the monitor to configure and activate; ``respawn``: the
     launch file restarts a node that dies (not the dynamics node). Returns the node names."""
     path = write_drop_params(params, graph.run_dir / DROP_PARAMS_FILE)
     launch = load_launch(drop_launch_file(), {'drop_params': str(path),
                                               'start_when_subscribed': 'false',
                                               'exit_at_touchdown': 'false',
                                               'respawn': 'true' if respawn else 'false'})
-    return [graph.launch(action, capture=True, managed=True).name for action in launch.nodes]
+    return [graph.launch(action, capture=True,
+                         managed=(action.package, action.executable) in NODES).name
+            for action in launch.nodes]
 
 
 def fly_graph(scenario: Scenario, run_dir: Path | None = None, timeout_s: float = 600.0,
@@ -259,7 +262,7 @@ def fly_graph(scenario: Scenario, run_dir: Path | None = None, timeout_s: float 
         names = launch_drop_graph(graph, params, respawn)
         record = _monitor(scenario, (extras, graph), names +
                           [exe for _, exe in (extra_nodes or {})], timeout_s, traces, wait_for,
-                          names, kills)
+                          [exe for _, exe in NODES], kills)
         record.release_enu_m = np.asarray(params[('agas_sim', 'dynamics_node')]
                                           ['release_position_m'])
         record.carp_enu_m = carp
