@@ -79,3 +79,8 @@ guidance_node:
     axis_threshold: 0.3
     command_timeout_s: 5.0
     message_loss: ''
+viz_node:
+  ros__parameters:
+    target_enu_m:
+    - 0.0
+    - 0.0

@@ -50,7 +50,7 @@ DROP_TOPIC_TYPES = {
     '/gps/vel': 'geometry_msgs/msg/TwistWithCovarianceStamped',
     '/compass/heading': 'sensor_msgs/msg/Imu',
     '/guidance/status': 'agas_interfaces/msg/GuidanceStatus',
-    '/guidance/plan': 'nav_msgs/msg/Path'}
+    '/guidance/plan': 'nav_msgs/msg/Path', '/viz/scene': 'visualization_msgs/msg/MarkerArray'}
 DROP_TOPICS = tuple(DROP_TOPIC_TYPES)
 #: Rates of the truth stream and of the actuators' periodic report in a drop, Hz. Every message
 #: costs each subscriber process CPU time; these keep the graph well above 50x real time on
@@ -146,6 +146,8 @@ def truth_rate_hz(scenario: Scenario) -> float:
     return scenario.gps_rate_hz * max(1, round(TRUTH_RATE_HZ / scenario.gps_rate_hz))
 
 
+#: The scene publisher (RViz, Foxglove) the launch file adds to the drop's five nodes.
+VIZ = ('agas_guidance', 'viz_node')
 #: File of each wind profile a node is given, in the run directory.
 WIND_FILES = {'wind_profile': 'wind_actual.yaml', 'forecast_wind': 'wind_forecast.yaml'}
 #: The graph's launch file (package, file) and the name of the drop's parameters file.
@@ -187,6 +189,7 @@ def node_parameters(scenario: Scenario, carp_enu_m: np.ndarray,
         'sync_timeout_s': 0.3 if silent else RESPAWN_SYNC_TIMEOUT_S if respawn else 5.0,
         'autostart': False, 'real_time_factor': 0.0})
     params[PMA]['publish_rate_hz'] = REPORT_RATE_HZ
+    params[VIZ] = {'target_enu_m': [float(v) for v in scenario.target_en]}
     return params
 
 
@@ -230,7 +233,8 @@ def fly_graph(scenario: Scenario, run_dir: Path | None = None, timeout_s: float 
               extra_nodes: dict[tuple[str, str], dict] | None = None,
               traces: bool = True, wait_for: tuple[str, ...] = (),
               rate: float = 0.0, respawn: bool = False,
-              kills: tuple[tuple[str, float], ...] = ()) -> DropRecord:
+              kills: tuple[tuple[str, float], ...] = (),
+              connect_timeout_s: float = CONNECT_TIMEOUT_S) -> DropRecord:
     """The drop through the node graph, each node its own process (module docstring).
 
     ``extra_nodes`` (e.g. the bag recorder) are started first, must be up before the plant
@@ -262,7 +266,7 @@ def fly_graph(scenario: Scenario, run_dir: Path | None = None, timeout_s: float 
         names = launch_drop_graph(graph, params, respawn)
         record = _monitor(scenario, (extras, graph), names +
                           [exe for _, exe in (extra_nodes or {})], timeout_s, traces, wait_for,
-                          [exe for _, exe in NODES], kills)
+                          [exe for _, exe in NODES], kills, connect_timeout_s)
         record.release_enu_m = np.asarray(params[('agas_sim', 'dynamics_node')]
                                           ['release_position_m'])
         record.carp_enu_m = carp
@@ -283,7 +287,8 @@ def fly_graph(scenario: Scenario, run_dir: Path | None = None, timeout_s: float 
 
 def _monitor(scenario: Scenario, graphs: tuple[NodeGraph, ...], names: list[str],
              timeout_s: float, traces: bool, wait_for: tuple[str, ...],
-             managed: list[str] = (), kills: tuple[tuple[str, float], ...] = ()) -> DropRecord:
+             managed: list[str] = (), kills: tuple[tuple[str, float], ...] = (),
+             connect_timeout_s: float = CONNECT_TIMEOUT_S) -> DropRecord:
     """Drive the ``managed`` nodes to active (configure, then activate), wait for the graph
     (and the ``wait_for`` nodes), start the plant, record until touchdown; ``kills``: the
     fault schedule (:func:`fly_graph`)."""
@@ -413,7 +418,7 @@ def _monitor(scenario: Scenario, graphs: tuple[NodeGraph, ...], names: list[str]
     try:
         transition(Transition.TRANSITION_CONFIGURE, 'configure')
         transition(Transition.TRANSITION_ACTIVATE, 'activate')
-        spin_until(connected, CONNECT_TIMEOUT_S, 'the node graph to connect' + (
+        spin_until(connected, connect_timeout_s, 'the node graph to connect' + (
             f" and {', '.join(wait_for)} to announce every drop topic" if wait_for else ''))
         future = start.call_async(Trigger.Request())
         spin_until(future.done, 10.0, 'the plant to start')
@@ -507,6 +512,7 @@ def fly_in_process(scenario: Scenario, context, timeout_s: float = 120.0,
 
     from agas_common.qos import LATCHED, SIM_STREAM
     from agas_guidance.nodes.guidance_node import GuidanceNode
+    from agas_guidance.nodes.viz_node import VizNode
     from agas_sim.nodes.message_arrays import stamp_to_ns
     from agas_sim.nodes.compass_node import CompassNode
     from agas_sim.nodes.dynamics_node import DynamicsNode
@@ -514,6 +520,7 @@ def fly_in_process(scenario: Scenario, context, timeout_s: float = 120.0,
     from agas_sim.nodes.pma_node import PmaNode
 
     classes = {'dynamics_node': DynamicsNode, 'pma_node': PmaNode, 'gps_node': GpsNode,
+               'viz_node': VizNode,
                'compass_node': CompassNode, 'guidance_node': GuidanceNode}
     tmp = None if run_dir is not None else tempfile.TemporaryDirectory(prefix='agas-drop-')
     folder = Path(run_dir or tmp.name)
