@@ -15,6 +15,7 @@
   <exec_depend>agas_guidance</exec_depend>
   <exec_depend>sas_optimizer</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>lifecycle_msgs</exec_depend>
   <exec_depend>std_srvs</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>nav_msgs</exec_depend>

@@ -64,8 +64,9 @@ RESPAWN_SYNC_TIMEOUT_S = 60.0
 #: Nodes ``--kill`` may name: the drop's and the bag recorder.
 KILLABLE = ('dynamics_node', 'pma_node', 'gps_node', 'compass_node', 'guidance_node',
             'bag_recorder')
-#: Wall time for a lifecycle transition of every drop node, s.
+#: Wall time for a lifecycle transition of every drop node, s, and between re-sent requests.
 TRANSITION_TIMEOUT_S = 60.0
+TRANSITION_RETRY_S = 5.0
 
 
 class DropFailed(Exception):
@@ -297,8 +298,8 @@ def _monitor(scenario: Scenario, graphs: tuple[NodeGraph, ...], names: list[str]
 
     import rclpy
     from agas_interfaces.msg import ActuatorState, GuidanceStatus, Touchdown
-    from lifecycle_msgs.msg import Transition
-    from lifecycle_msgs.srv import ChangeState
+    from lifecycle_msgs.msg import State, Transition
+    from lifecycle_msgs.srv import ChangeState, GetState
     from rosgraph_msgs.msg import Clock
     from nav_msgs.msg import Odometry, Path as PathMsg
     from rclpy.context import Context
@@ -398,26 +399,48 @@ def _monitor(scenario: Scenario, graphs: tuple[NodeGraph, ...], names: list[str]
                 and all(set(DROP_TOPICS) <= topics for topics in announced.values())
                 and time.monotonic() - last_announcement[0] >= ANNOUNCE_SETTLE_S)
 
-    def transition(transition_id: int, label: str) -> None:
-        """One lifecycle transition of every managed node, at once."""
-        clients = {n: node.create_client(ChangeState, f'/{n}/change_state') for n in managed}
-        spin_until(lambda: all(c.service_is_ready() for c in clients.values()),
+    def transition(transition_id: int, goal: int, label: str) -> None:
+        """One lifecycle transition of every managed node, at once. A request sent right after
+        the service is discovered can lose its answer (the server may not match the client's
+        reply reader yet), so an unanswered request is asked again after
+        TRANSITION_RETRY_S, and a refused one is checked against the node's state."""
+        change = {n: node.create_client(ChangeState, f'/{n}/change_state') for n in managed}
+        state = {n: node.create_client(GetState, f'/{n}/get_state') for n in managed}
+        spin_until(lambda: all(c.service_is_ready() for c in (*change.values(),
+                                                               *state.values())),
                    CONNECT_TIMEOUT_S, 'the lifecycle services of the drop nodes')
-        futures = {n: c.call_async(ChangeState.Request(transition=Transition(id=transition_id)))
-                   for n, c in clients.items()}
-        spin_until(lambda: all(f.done() for f in futures.values()), TRANSITION_TIMEOUT_S,
-                   f'the drop nodes to {label}')
-        for n, f in futures.items():
-            if not f.result().success:
-                raise DropFailed(f'{n}: {label} failed: {processes[n].first_error()} (logs '
-                                 f'in {run_dir})', 2)
-        for c in clients.values():
+        deadline = time.monotonic() + TRANSITION_TIMEOUT_S
+        pending = set(managed)
+        while pending:
+            futures = {n: change[n].call_async(ChangeState.Request(
+                transition=Transition(id=transition_id))) for n in pending}
+            retry = min(time.monotonic() + TRANSITION_RETRY_S, deadline)
+            spin_until(lambda futures=futures, retry=retry: all(
+                f.done() for f in futures.values()) or time.monotonic() > retry,
+                       TRANSITION_TIMEOUT_S,
+                       f'the drop nodes to {label}')
+            for n, f in futures.items():
+                if not f.done():
+                    continue
+                if not f.result().success:
+                    asked = state[n].call_async(GetState.Request())
+                    spin_until(lambda asked=asked, retry=retry: asked.done()
+                               or time.monotonic() > retry + 5.0,
+                               TRANSITION_TIMEOUT_S, f'the state of {n}')
+                    if not asked.done() or asked.result().current_state.id != goal:
+                        raise DropFailed(f'{n}: {label} failed: '
+                                         f'{processes[n].first_error()} (logs in {run_dir})', 2)
+                pending.discard(n)
+            if pending and time.monotonic() > deadline:
+                raise DropFailed(f"timed out after {TRANSITION_TIMEOUT_S:g} s waiting for "
+                                 f"{', '.join(sorted(pending))} to {label} (logs in {run_dir})")
+        for c in (*change.values(), *state.values()):
             node.destroy_client(c)
 
     started = [False]
     try:
-        transition(Transition.TRANSITION_CONFIGURE, 'configure')
-        transition(Transition.TRANSITION_ACTIVATE, 'activate')
+        transition(Transition.TRANSITION_CONFIGURE, State.PRIMARY_STATE_INACTIVE, 'configure')
+        transition(Transition.TRANSITION_ACTIVATE, State.PRIMARY_STATE_ACTIVE, 'activate')
         spin_until(connected, connect_timeout_s, 'the node graph to connect' + (
             f" and {', '.join(wait_for)} to announce every drop topic" if wait_for else ''))
         future = start.call_async(Trigger.Request())

@@ -1,1 +1,0 @@
-"""ROS 2 node shell of the AGAS guidance."""

@@ -1,1 +1,0 @@
-"""ROS 2 node shells of the AGAS plant: messages in, :mod:`agas_sim.core` call, messages out."""
