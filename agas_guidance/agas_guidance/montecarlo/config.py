@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import copy
 import sys
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -115,6 +115,8 @@ class MonteCarloConfig:
     base: Scenario                         #: the shared scenario, resolved
     #: swept factors and their grids, ``((factor, (value, ...)), ...)`` (:mod:`.sweep`)
     sweep: tuple = ()
+    #: fault kind -> (probability, {field: Distribution}) (schemas.MC_FAULTS; empty: none)
+    faults: dict = field(default_factory=dict)
 
     def allowed(self, name: str) -> tuple[float, float]:
         """Range the draws of factor or wind sub-factor ``name`` are clipped to."""
@@ -130,6 +132,9 @@ class MonteCarloConfig:
         if self.sweep:
             doc['sweep'] = {'factors': [{'factor': name, 'values': list(values)}
                                         for name, values in self.sweep]}
+        if self.faults:
+            doc['faults'] = {kind: {'p': p, **{k: d.to_doc() for k, d in values.items()}}
+                             for kind, (p, values) in self.faults.items()}
         return doc
 
 
@@ -174,11 +179,15 @@ def config_from_dict(doc, runs: int | None = None, seed: int | None = None,
                       else distribution_of(spec))
                for name in FACTORS[1:] for spec in [getattr(f.factors, name)]}
     wind = {name: distribution_of(getattr(f.factors.wind, name)) for name in WIND_FIELDS}
+    faults = {kind: (spec.p, {name: distribution_of(getattr(spec, name))
+                              for name in schemas.MC_FAULTS[kind][1]})
+              for kind in schemas.MC_FAULTS for spec in [getattr(f.faults, kind)]
+              if spec is not None and spec.p > 0.0}
     sweep = () if f.sweep is None else tuple((a.factor, tuple(a.grid()))
                                              for a in f.sweep.factors)
     return MonteCarloConfig(f.name, f.runs, f.seed, copy.deepcopy(doc.get('scenario') or {}),
                             factors, wind, f.factors.wind.top_m, f.factors.wind.step_m, base,
-                            sweep)
+                            sweep, faults)
 
 
 def _allowed(name: str, wind_top_m: float) -> tuple[float, float]:

@@ -38,13 +38,13 @@ METADATA_KEY = b'agas.montecarlo'
 #: Columns of a Parquet row, in order (``index``: the drop index; ``seed``: its scenario seed).
 PARQUET_COLUMNS = ('index', 'seed', 'gps_model', *VALUE_COLUMNS, 'forecast_error_mps',
                    'impact_east_m', 'impact_north_m', 'impact_up_m', 'miss_m',
-                   'control_inputs', 'flight_time_s')
+                   'control_inputs', 'flight_time_s', 'fault_kind')
 
 
 def _schema():
     import pyarrow as pa
     types = {'index': pa.int64(), 'seed': pa.uint64(), 'gps_model': pa.string(),
-             'control_inputs': pa.int64()}
+             'control_inputs': pa.int64(), 'fault_kind': pa.int64()}
     return pa.schema([(c, types.get(c, pa.float64())) for c in PARQUET_COLUMNS])
 
 
@@ -117,7 +117,8 @@ class StudyStore:
                    'impact_east_m': out['impact_enu_m'][:, 0],
                    'impact_north_m': out['impact_enu_m'][:, 1],
                    'impact_up_m': out['impact_enu_m'][:, 2], 'miss_m': out['miss_m'],
-                   'control_inputs': out['control_inputs'], 'flight_time_s': out['flight_time_s']}
+                   'control_inputs': out['control_inputs'], 'flight_time_s': out['flight_time_s'],
+                   'fault_kind': out['fault_kind']}
         table = pa.Table.from_pydict({c: columns[c] for c in PARQUET_COLUMNS},
                                      schema=_schema().with_metadata(self._metadata()))
         path = self.directory / PARTS_DIR / f'part-{int(idx[0]):07d}.parquet'
@@ -191,4 +192,5 @@ def read_result(path: str | Path, config: MonteCarloConfig | None = None) -> Mon
     impact = np.column_stack([col['impact_east_m'], col['impact_north_m'], col['impact_up_m']])
     return MonteCarloResult(config, col['seed'], {c: col[c] for c in VALUE_COLUMNS},
                             col['forecast_error_mps'], impact, col['miss_m'],
-                            col['control_inputs'], col['flight_time_s'])
+                            col['control_inputs'], col['flight_time_s'],
+                            fault_kind=col['fault_kind'])

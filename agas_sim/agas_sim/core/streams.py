@@ -20,6 +20,7 @@ STREAMS = {
     'montecarlo': 3,  # Monte Carlo factor draws of a drop (agas_guidance.montecarlo)
     'wind': 4,       # Monte Carlo synthetic wind-pair noise
     'turbulence': 5,  # Dryden turbulence innovations (agas_sim.core.turbulence)
+    'faults': 6,     # Monte Carlo fault draws of a drop (kind, riser, values)
 }
 
 

@@ -15,6 +15,9 @@ dynamics_node:
     step_s: 0.05
     turbulence_w20_mps: 0.0
     seed: 1
+    stuck_riser: -1
+    stuck_from_s: 0.0
+    message_loss: ''
     truth_rate_hz: 2.0
     lockstep: true
     sync_rate_hz: 1.0
@@ -27,6 +30,11 @@ pma_node:
     enforce_budget: true
     vent_time_constant_s: 1.5
     pressurise_time_constant_s: 0.8
+    stuck_riser: -1
+    stuck_from_s: 0.0
+    leak_rate_inputs_per_s: 0.0
+    leak_from_s: 0.0
+    message_loss: ''
     publish_rate_hz: 1.0
 gps_node:
   ros__parameters:
@@ -39,6 +47,7 @@ gps_node:
     outage_start_s: -1.0
     outage_duration_s: 0.0
     outage_mode: no_fix
+    message_loss: ''
 compass_node:
   ros__parameters:
     mode: paper
@@ -47,6 +56,9 @@ compass_node:
     bias_deg: -1.3026579145076167
     bias_limit_deg: 2.0
     dynamic_fraction: 0.02
+    bias_jump_start_s: -1.0
+    bias_jump_deg: 0.0
+    message_loss: ''
 guidance_node:
   ros__parameters:
     enabled: true
@@ -72,6 +84,7 @@ guidance_node:
     input_price_m: 8.0
     wind_correlation_length_m: 300.0
     gas_budget_inputs: 25
+    message_loss: ''
 viz_node:
   ros__parameters:
     target_enu_m:
