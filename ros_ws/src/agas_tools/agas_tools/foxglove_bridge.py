@@ -5,9 +5,9 @@ it under its current subprotocol name ``foxglove.sdk.v1``, the same messages) is
 foxglove-sdk (``foxglove.start_server``) on ``host``:``port``.
 Like the bag recorder (:mod:`agas_tools.bag_recorder`) the node lists the
 graph's topics every ``discovery_period_s`` (wall) and gives each new, not hidden topic a
-*raw* subscription (the QoS every publisher offers: :func:`agas_tools.bagfile.request_qos`);
+*raw* subscription (the QoS every publisher offers: :func:`agas_tools.bagtopics.request_qos`);
 each becomes a Foxglove channel with message encoding ``cdr`` and its ``ros2msg`` schema (the
-full message definition, :class:`agas_tools.bagfile.TypeRegistry`), exactly what Foxglove
+full message definition, :class:`agas_tools.bagtopics.TypeRegistry`), exactly what Foxglove
 reads from a ROS 2 bag, so every panel works: the 3D panel draws ``/viz/scene``
 (visualization_msgs/MarkerArray), the Map panel ``/gps/fix`` (NavSatFix), the Plot panel any
 field (e.g. ``/sim/truth.pose.pose.position.z``). Messages are forwarded as received, never
@@ -34,7 +34,7 @@ from agas_common.node_main import spin_node
 from agas_common.params import Param, declare_parameters
 from agas_common.qos import LATCHED
 
-from . import bagfile
+from . import bagtopics
 
 PARAMS = (
     Param('host', 'string', 'address the WebSocket server binds (127.0.0.1: this machine only; '
@@ -73,7 +73,7 @@ class FoxgloveBridge(Node):
         super().__init__('foxglove_bridge', **kwargs)
         p = declare_parameters(self, 'agas_tools', PARAMS)
         self._p = p
-        self._types = bagfile.TypeRegistry()
+        self._types = bagtopics.TypeRegistry()
         self._own = {self.resolve_topic_name('~/topics')}
         self._channels: dict[str, foxglove.Channel] = {}
         self._refused: set[str] = set()
@@ -120,9 +120,9 @@ class FoxgloveBridge(Node):
         added = False
         for topic, types in self.get_topic_names_and_types():
             if (topic in self._channels or topic in self._refused or topic in self._own
-                    or bagfile.is_hidden(topic)):
+                    or bagtopics.is_hidden(topic)):
                 continue
-            offers = [bagfile.offered_qos(i.qos_profile)
+            offers = [bagtopics.offered_qos(i.qos_profile)
                       for i in self.get_publishers_info_by_topic(topic)]
             if offers:
                 added |= self._serve(topic, types, offers)
@@ -132,17 +132,17 @@ class FoxgloveBridge(Node):
     def _serve(self, topic: str, types: list[str], offers: list) -> bool:
         try:
             if len(types) != 1:
-                raise bagfile.BagError(f'it has several types ({", ".join(types)})')
-            cls = bagfile.message_class(types[0])
+                raise bagtopics.BagError(f'it has several types ({", ".join(types)})')
+            cls = bagtopics.message_class(types[0])
             msgdef, _ = self._types.describe(types[0])
-        except bagfile.BagError as exc:
+        except bagtopics.BagError as exc:
             self._refused.add(topic)
             self.get_logger().warning(f'not serving {topic}: {exc}')
             return False
         channel = foxglove.Channel(topic, message_encoding='cdr', context=self._fox_context,
                                    schema=foxglove.Schema(name=types[0], encoding='ros2msg',
                                                           data=msgdef.encode()))
-        reliability, durability = bagfile.request_qos(offers)
+        reliability, durability = bagtopics.request_qos(offers)
         qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=self._p['queue_depth'],
                          reliability=ReliabilityPolicy(reliability.value),
                          durability=DurabilityPolicy(durability.value))
