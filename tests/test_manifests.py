@@ -21,7 +21,8 @@ ROSDEP = {'numpy': 'python3-numpy', 'scipy': 'python3-scipy', 'yaml': 'python3-y
           'lz4': 'python3-lz4'}
 #: Python import -> pip requirement, for libraries rosdep has no key for.
 PIP_ONLY = {'filterpy': 'filterpy', 'pymap3d': 'pymap3d', 'rosbags': 'rosbags',
-            'tqdm': 'tqdm', 'foxglove': 'foxglove-sdk', 'backports': 'backports.zstd'}
+            'tqdm': 'tqdm', 'foxglove': 'foxglove-sdk', 'backports': 'backports.zstd',
+            'dask': 'dask', 'distributed': 'distributed', 'pyarrow': 'pyarrow'}
 #: Imports that need no declaration: the zstd module of Python >= 3.14 (backports.zstd
 #: before it).
 NOT_DEPENDENCIES = {'compression'}

@@ -52,6 +52,16 @@ def test_chunks_of_one_drop_on_a_local_cluster(reference):
     assert np.array_equal(r.miss_m, reference.miss_m[:10])
 
 
+def test_a_local_cluster_leaves_this_process_environment_as_it_was(reference):
+    """distributed writes its workers' settings (OPENBLAS_NUM_THREADS=1, PYTHONHASHSEED, ...)
+    into the client's os.environ; every process started later would inherit them (seen: a
+    /sas worker started after a study designed with one BLAS thread, Kq 1e-4 off)."""
+    before = dict(os.environ)
+    cfg = mc.config_from_dict(reference.config.to_doc(), runs=4)
+    mc.run_montecarlo(cfg, scheduler='local:1')
+    assert dict(os.environ) == before
+
+
 def test_a_killed_worker_costs_a_retry_not_a_drop(reference):
     """SIGKILL one of the two worker processes of a cluster while it flies a chunk: the
     scheduler re-runs its chunk elsewhere (the nanny restarts the worker); every drop comes

@@ -65,6 +65,13 @@ def _task(config: MonteCarloConfig, indices, chunk: int) -> dict:
     return run_chunk(config, indices, report)
 
 
+def _restore_environ(saved: dict[str, str]) -> None:
+    """Make ``os.environ`` equal to ``saved`` again."""
+    for key in [k for k in os.environ if k not in saved]:
+        del os.environ[key]
+    os.environ.update(saved)
+
+
 class DaskBackend:
     """A ``distributed.Client`` on a new ``LocalCluster`` or an existing scheduler, for the
     duration of a ``with`` block."""
@@ -76,17 +83,25 @@ class DaskBackend:
         self.target, self.n_local = parse_scheduler(scheduler)
         self.client = self.cluster = None
         self.workers = self.n_local or 1
+        self._environ: dict[str, str] = {}
 
     def __enter__(self):
         from distributed import Client, LocalCluster
         import dask.config
         if self.target == 'local':
+            # distributed's nanny writes its workers' environment into this process's
+            # os.environ (OMP/MKL/OPENBLAS_NUM_THREADS=1, PYTHONHASHSEED, ...) and leaves it
+            # there: every process started later from here would inherit it (a /sas worker
+            # with one BLAS thread designs Kq 1e-4 off). Put ours back when the workers are up
+            # and again at the end (a nanny restarting a worker writes it once more).
+            self._environ = dict(os.environ)
             # The scheduler serves HTTP (health, metrics; the dashboard only with bokeh) in
             # any case: on a free port, so that two clusters on one machine do not collide.
             self.cluster = LocalCluster(n_workers=self.n_local, threads_per_worker=1,
                                         processes=True, dashboard_address=':0',
                                         silence_logs=logging.ERROR)
             self.client = Client(self.cluster)
+            _restore_environ(self._environ)
             return self
         timeout = dask.config.get('distributed.comm.timeouts.connect')
         try:
@@ -103,6 +118,7 @@ class DaskBackend:
             self.client.close()
         if self.cluster is not None:
             self.cluster.close()
+            _restore_environ(self._environ)
 
     def fly(self, config: MonteCarloConfig, parts: list[np.ndarray],
             report) -> Iterator[tuple[int, dict]]:
