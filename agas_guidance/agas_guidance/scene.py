@@ -18,6 +18,8 @@ estimate    sphere        the navigation estimate (``/guidance/status``)
 wind        arrow         the true wind at the canopy, 10 m long per m/s (``/sim/wind``)
 target      cylinder      the target on the ground, :data:`TARGET_M` across
 carp        sphere        the computed air release point (the plan's top)
+impact      cylinder      law ``pip`` only: the predicted impact point of the neutral action
+                          (``/guidance/predicted_impact``), on the ground
 ==========  ============  =====================================================================
 """
 from __future__ import annotations
@@ -41,12 +43,14 @@ COLORS = {'canopy': (0.95, 0.55, 0.1, 0.9), 'load': (0.4, 0.3, 0.2, 1.0),
           'risers': (0.8, 0.8, 0.8, 1.0), 'plan': (0.2, 0.6, 1.0, 1.0),
           'cone': (1.0, 0.85, 0.0, 1.0), 'estimate': (0.9, 0.1, 0.9, 0.9),
           'wind': (0.3, 0.9, 0.9, 1.0), 'target': (0.1, 0.8, 0.2, 1.0),
-          'carp': (1.0, 0.2, 0.2, 1.0)}
+          'carp': (1.0, 0.2, 0.2, 1.0), 'impact': (1.0, 0.1, 0.1, 0.8)}
 #: Markers that do not move during a drop: a viewer keeps a marker until it is replaced, so
 #: viz_node sends these only now and then (``static_period_s``), not with every scene.
 STATIC = ('plan', 'carp', 'target')
 #: Drawn size of the target disc, m across (the paper's 30 ft dead band is 9 m).
 TARGET_M = 10.0
+#: Drawn size of the predicted impact point, m across.
+IMPACT_M = 6.0
 
 
 @dataclass(frozen=True)
@@ -85,13 +89,14 @@ def thin(points: np.ndarray, n: int) -> np.ndarray:
 
 def drop_scene(position=None, yaw: float = 0.0, wind_en=None, plan_xyz=None,
                planned_en=None, cone_radius_m: float | None = None, estimate=None,
-               target_en=None) -> list[Item]:
+               target_en=None, predicted_impact_en=None) -> list[Item]:
     """The markers of what is known so far (a missing input leaves its markers out).
 
     ``position`` the true ENU position, m; ``yaw`` the true heading, rad CCW from east;
     ``wind_en`` the true wind (east, north), m/s; ``plan_xyz`` the planned trajectory (k, 3);
     ``planned_en`` and ``cone_radius_m`` the planned point and cone radius at the current
-    altitude; ``estimate`` the navigation estimate; ``target_en`` the target (east, north).
+    altitude; ``estimate`` the navigation estimate; ``target_en`` the target (east, north);
+    ``predicted_impact_en`` guidance's predicted impact point (east, north), law ``pip``.
     """
     items: list[Item] = []
     if position is not None:
@@ -119,4 +124,8 @@ def drop_scene(position=None, yaw: float = 0.0, wind_en=None, plan_xyz=None,
     if target_en is not None:
         items.append(Item('target', CYLINDER, (float(target_en[0]), float(target_en[1]), 0.05),
                           0.0, (TARGET_M, TARGET_M, 0.1)))
+    if predicted_impact_en is not None and np.all(np.isfinite(predicted_impact_en)):
+        items.append(Item('impact', CYLINDER, (float(predicted_impact_en[0]),
+                                               float(predicted_impact_en[1]), 0.1),
+                          0.0, (IMPACT_M, IMPACT_M, 0.2)))
     return items

@@ -8,11 +8,11 @@ rosbag2_bagfile_information:
   files:
   - duration:
       nanoseconds: 211850000000
-    message_count: 3663
+    message_count: 3717
     path: pip.mcap
     starting_time:
       nanoseconds_since_epoch: 0
-  message_count: 3663
+  message_count: 3717
   relative_file_paths:
   - pip.mcap
   ros_distro: rosbags
@@ -20,7 +20,7 @@ rosbag2_bagfile_information:
     nanoseconds_since_epoch: 0
   storage_identifier: mcap
   topics_with_message_count:
-  - message_count: 11
+  - message_count: 60
     topic_metadata:
       name: /parameter_events
       offered_qos_profiles:
@@ -98,121 +98,6 @@ rosbag2_bagfile_information:
         RIHS01_e28ce254ca8abc06abf92773b74602cdbf116ed34fbaf294fb9f81da9f318eac
   - message_count: 4
     topic_metadata:
-      name: /pma_node/transition_event
-      offered_qos_profiles:
-      - avoid_ros_namespace_conventions: false
-        deadline:
-          nsec: 854775807
-          sec: 9223372036
-        depth: 0
-        durability: volatile
-        history: unknown
-        lifespan:
-          nsec: 854775807
-          sec: 9223372036
-        liveliness: automatic
-        liveliness_lease_duration:
-          nsec: 854775807
-          sec: 9223372036
-        reliability: reliable
-      serialization_format: cdr
-      type: lifecycle_msgs/msg/TransitionEvent
-      type_description_hash: 
-        RIHS01_d5f8873a2f0146498f812d7885c7327ce27e463d36811d8792f35ee38c0d6c38
-  - message_count: 212
-    topic_metadata:
-      name: /viz/scene
-      offered_qos_profiles:
-      - avoid_ros_namespace_conventions: false
-        deadline:
-          nsec: 854775807
-          sec: 9223372036
-        depth: 0
-        durability: volatile
-        history: unknown
-        lifespan:
-          nsec: 854775807
-          sec: 9223372036
-        liveliness: automatic
-        liveliness_lease_duration:
-          nsec: 854775807
-          sec: 9223372036
-        reliability: reliable
-      serialization_format: cdr
-      type: visualization_msgs/msg/MarkerArray
-      type_description_hash: 
-        RIHS01_86cb8800b6fb05b5eff1abd7a56f62a5641d3ae9a1c29e78e67e704f1d067dcf
-  - message_count: 424
-    topic_metadata:
-      name: /pma/state
-      offered_qos_profiles:
-      - avoid_ros_namespace_conventions: false
-        deadline:
-          nsec: 854775807
-          sec: 9223372036
-        depth: 0
-        durability: volatile
-        history: unknown
-        lifespan:
-          nsec: 854775807
-          sec: 9223372036
-        liveliness: automatic
-        liveliness_lease_duration:
-          nsec: 854775807
-          sec: 9223372036
-        reliability: reliable
-      serialization_format: cdr
-      type: agas_interfaces/msg/ActuatorState
-      type_description_hash: 
-        RIHS01_6fa0dd5585eea4071e3e7425874fc0dd65fb2dd5534a74939605ecf9402af83a
-  - message_count: 428
-    topic_metadata:
-      name: /clock
-      offered_qos_profiles:
-      - avoid_ros_namespace_conventions: false
-        deadline:
-          nsec: 854775807
-          sec: 9223372036
-        depth: 0
-        durability: volatile
-        history: unknown
-        lifespan:
-          nsec: 854775807
-          sec: 9223372036
-        liveliness: automatic
-        liveliness_lease_duration:
-          nsec: 854775807
-          sec: 9223372036
-        reliability: reliable
-      serialization_format: cdr
-      type: rosgraph_msgs/msg/Clock
-      type_description_hash: 
-        RIHS01_692f7a66e93a3c83e71765d033b60349ba68023a8c689a79e48078bcb5c58564
-  - message_count: 212
-    topic_metadata:
-      name: /compass/heading
-      offered_qos_profiles:
-      - avoid_ros_namespace_conventions: false
-        deadline:
-          nsec: 854775807
-          sec: 9223372036
-        depth: 0
-        durability: volatile
-        history: unknown
-        lifespan:
-          nsec: 854775807
-          sec: 9223372036
-        liveliness: automatic
-        liveliness_lease_duration:
-          nsec: 854775807
-          sec: 9223372036
-        reliability: reliable
-      serialization_format: cdr
-      type: sensor_msgs/msg/Imu
-      type_description_hash: 
-        RIHS01_7d9a00ff131080897a5ec7e26e315954b8eae3353c3f995c55faf71574000b5b
-  - message_count: 2
-    topic_metadata:
       name: /compass_node/transition_event
       offered_qos_profiles:
       - avoid_ros_namespace_conventions: false
@@ -234,7 +119,30 @@ rosbag2_bagfile_information:
       type: lifecycle_msgs/msg/TransitionEvent
       type_description_hash: 
         RIHS01_d5f8873a2f0146498f812d7885c7327ce27e463d36811d8792f35ee38c0d6c38
-  - message_count: 2
+  - message_count: 4
+    topic_metadata:
+      name: /pma_node/transition_event
+      offered_qos_profiles:
+      - avoid_ros_namespace_conventions: false
+        deadline:
+          nsec: 854775807
+          sec: 9223372036
+        depth: 0
+        durability: volatile
+        history: unknown
+        lifespan:
+          nsec: 854775807
+          sec: 9223372036
+        liveliness: automatic
+        liveliness_lease_duration:
+          nsec: 854775807
+          sec: 9223372036
+        reliability: reliable
+      serialization_format: cdr
+      type: lifecycle_msgs/msg/TransitionEvent
+      type_description_hash: 
+        RIHS01_d5f8873a2f0146498f812d7885c7327ce27e463d36811d8792f35ee38c0d6c38
+  - message_count: 4
     topic_metadata:
       name: /dynamics_node/transition_event
       offered_qos_profiles:
@@ -257,6 +165,52 @@ rosbag2_bagfile_information:
       type: lifecycle_msgs/msg/TransitionEvent
       type_description_hash: 
         RIHS01_d5f8873a2f0146498f812d7885c7327ce27e463d36811d8792f35ee38c0d6c38
+  - message_count: 4
+    topic_metadata:
+      name: /gps_node/transition_event
+      offered_qos_profiles:
+      - avoid_ros_namespace_conventions: false
+        deadline:
+          nsec: 854775807
+          sec: 9223372036
+        depth: 0
+        durability: volatile
+        history: unknown
+        lifespan:
+          nsec: 854775807
+          sec: 9223372036
+        liveliness: automatic
+        liveliness_lease_duration:
+          nsec: 854775807
+          sec: 9223372036
+        reliability: reliable
+      serialization_format: cdr
+      type: lifecycle_msgs/msg/TransitionEvent
+      type_description_hash: 
+        RIHS01_d5f8873a2f0146498f812d7885c7327ce27e463d36811d8792f35ee38c0d6c38
+  - message_count: 429
+    topic_metadata:
+      name: /clock
+      offered_qos_profiles:
+      - avoid_ros_namespace_conventions: false
+        deadline:
+          nsec: 854775807
+          sec: 9223372036
+        depth: 0
+        durability: volatile
+        history: unknown
+        lifespan:
+          nsec: 854775807
+          sec: 9223372036
+        liveliness: automatic
+        liveliness_lease_duration:
+          nsec: 854775807
+          sec: 9223372036
+        reliability: reliable
+      serialization_format: cdr
+      type: rosgraph_msgs/msg/Clock
+      type_description_hash: 
+        RIHS01_692f7a66e93a3c83e71765d033b60349ba68023a8c689a79e48078bcb5c58564
   - message_count: 212
     topic_metadata:
       name: /gps/fix
@@ -303,9 +257,9 @@ rosbag2_bagfile_information:
       type: geometry_msgs/msg/TwistWithCovarianceStamped
       type_description_hash: 
         RIHS01_77b67434531e6529b7a0091357b186b6ebdb17fd9ffd3e0c7ce9d3fb11a44563
-  - message_count: 2
+  - message_count: 424
     topic_metadata:
-      name: /gps_node/transition_event
+      name: /pma/state
       offered_qos_profiles:
       - avoid_ros_namespace_conventions: false
         deadline:
@@ -323,32 +277,9 @@ rosbag2_bagfile_information:
           sec: 9223372036
         reliability: reliable
       serialization_format: cdr
-      type: lifecycle_msgs/msg/TransitionEvent
+      type: agas_interfaces/msg/ActuatorState
       type_description_hash: 
-        RIHS01_d5f8873a2f0146498f812d7885c7327ce27e463d36811d8792f35ee38c0d6c38
-  - message_count: 3
-    topic_metadata:
-      name: /guidance_node/transition_event
-      offered_qos_profiles:
-      - avoid_ros_namespace_conventions: false
-        deadline:
-          nsec: 854775807
-          sec: 9223372036
-        depth: 0
-        durability: volatile
-        history: unknown
-        lifespan:
-          nsec: 854775807
-          sec: 9223372036
-        liveliness: automatic
-        liveliness_lease_duration:
-          nsec: 854775807
-          sec: 9223372036
-        reliability: reliable
-      serialization_format: cdr
-      type: lifecycle_msgs/msg/TransitionEvent
-      type_description_hash: 
-        RIHS01_d5f8873a2f0146498f812d7885c7327ce27e463d36811d8792f35ee38c0d6c38
+        RIHS01_6fa0dd5585eea4071e3e7425874fc0dd65fb2dd5534a74939605ecf9402af83a
   - message_count: 212
     topic_metadata:
       name: /sim/actuators
@@ -441,6 +372,29 @@ rosbag2_bagfile_information:
       type: geometry_msgs/msg/Vector3Stamped
       type_description_hash: 
         RIHS01_d4829622288cbb443886e7ea94ea5671a3b1be6bab4ad04224432a65f7d7887a
+  - message_count: 212
+    topic_metadata:
+      name: /compass/heading
+      offered_qos_profiles:
+      - avoid_ros_namespace_conventions: false
+        deadline:
+          nsec: 854775807
+          sec: 9223372036
+        depth: 0
+        durability: volatile
+        history: unknown
+        lifespan:
+          nsec: 854775807
+          sec: 9223372036
+        liveliness: automatic
+        liveliness_lease_duration:
+          nsec: 854775807
+          sec: 9223372036
+        reliability: reliable
+      serialization_format: cdr
+      type: sensor_msgs/msg/Imu
+      type_description_hash: 
+        RIHS01_7d9a00ff131080897a5ec7e26e315954b8eae3353c3f995c55faf71574000b5b
   - message_count: 1
     topic_metadata:
       name: /guidance/plan
@@ -533,6 +487,29 @@ rosbag2_bagfile_information:
       type: geometry_msgs/msg/TwistWithCovarianceStamped
       type_description_hash: 
         RIHS01_77b67434531e6529b7a0091357b186b6ebdb17fd9ffd3e0c7ce9d3fb11a44563
+  - message_count: 1
+    topic_metadata:
+      name: /guidance_node/transition_event
+      offered_qos_profiles:
+      - avoid_ros_namespace_conventions: false
+        deadline:
+          nsec: 854775807
+          sec: 9223372036
+        depth: 0
+        durability: volatile
+        history: unknown
+        lifespan:
+          nsec: 854775807
+          sec: 9223372036
+        liveliness: automatic
+        liveliness_lease_duration:
+          nsec: 854775807
+          sec: 9223372036
+        reliability: reliable
+      serialization_format: cdr
+      type: lifecycle_msgs/msg/TransitionEvent
+      type_description_hash: 
+        RIHS01_d5f8873a2f0146498f812d7885c7327ce27e463d36811d8792f35ee38c0d6c38
   - message_count: 212
     topic_metadata:
       name: /pma/command
@@ -556,4 +533,27 @@ rosbag2_bagfile_information:
       type: agas_interfaces/msg/ActuatorCommand
       type_description_hash: 
         RIHS01_4760e6c9e151f22537e265510df756b162e1f5914e046180dc89fa6a6c352c1a
+  - message_count: 212
+    topic_metadata:
+      name: /viz/scene
+      offered_qos_profiles:
+      - avoid_ros_namespace_conventions: false
+        deadline:
+          nsec: 854775807
+          sec: 9223372036
+        depth: 0
+        durability: volatile
+        history: unknown
+        lifespan:
+          nsec: 854775807
+          sec: 9223372036
+        liveliness: automatic
+        liveliness_lease_duration:
+          nsec: 854775807
+          sec: 9223372036
+        reliability: reliable
+      serialization_format: cdr
+      type: visualization_msgs/msg/MarkerArray
+      type_description_hash: 
+        RIHS01_86cb8800b6fb05b5eff1abd7a56f62a5641d3ae9a1c29e78e67e704f1d067dcf
   version: 9

@@ -54,3 +54,29 @@ def test_reference_bags_are_small_complete_and_self_describing(name):
             assert conn.msgdef.data and conn.digest.startswith('RIHS01_'), conn.topic
     finally:
         reader.close()
+
+
+def test_the_pip_bag_shows_the_predicted_impact_in_the_live_scene():
+    """viz_node draws /guidance/predicted_impact (law pip) into /viz/scene: every drawn point
+    is one guidance published, and the newest is drawn by the end of the drop. (Guidance
+    predicts from its navigation estimate: with SA on that is some 40 m off the truth here.)"""
+    from geometry_msgs.msg import PointStamped
+    from rclpy.serialization import deserialize_message
+    from visualization_msgs.msg import MarkerArray
+    reader = bagfile.open_reader(BAGS / 'pip')
+    drawn, predicted = [], []
+    try:
+        conns = [c for c in reader.connections
+                 if c.topic in ('/viz/scene', '/guidance/predicted_impact')]
+        for conn, _, raw in bagfile.messages(reader, conns):
+            if conn.topic == '/viz/scene':
+                drawn += [(m.pose.position.x, m.pose.position.y)
+                          for m in deserialize_message(raw, MarkerArray).markers
+                          if m.ns == 'impact']
+            else:
+                p = deserialize_message(raw, PointStamped).point
+                predicted.append((p.x, p.y))
+    finally:
+        reader.close()
+    assert len(drawn) > 100 and set(drawn) <= set(predicted)
+    assert drawn[-1] in predicted[-3:]

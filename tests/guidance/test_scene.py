@@ -17,7 +17,7 @@ def test_the_scene_draws_the_canopy_cone_wind_plan_target_and_carp():
     items = by_ns(scene.drop_scene((10.0, 20.0, 700.0), 0.5, (3.0, -4.0), plan,
                                    planned_en=(5.0, 15.0), cone_radius_m=90.0,
                                    estimate=(12.0, 18.0, 705.0), target_en=(0.0, 0.0)))
-    assert set(items) == set(scene.COLORS)
+    assert set(items) == set(scene.COLORS) - {'impact'}      # impact: law pip only
     assert items['load'].position == (10.0, 20.0, 700.0) and items['load'].yaw == 0.5
     assert items['canopy'].position[2] == 700.0 + scene.RISER_LENGTH_M
     ring = np.array(items['cone'].points)
@@ -30,6 +30,12 @@ def test_the_scene_draws_the_canopy_cone_wind_plan_target_and_carp():
     assert np.allclose(drawn[0], plan[0]) and np.allclose(drawn[-1], plan[-1])
     assert items['carp'].position == (-900.0, -400.0, 1500.0)       # the plan's top
     assert items['target'].position[:2] == (0.0, 0.0)
+
+
+def test_the_predicted_impact_point_is_drawn_on_the_ground():
+    items = by_ns(scene.drop_scene(predicted_impact_en=(12.0, -7.0)))
+    assert set(items) == {'impact'} and items['impact'].position == (12.0, -7.0, 0.1)
+    assert scene.drop_scene(predicted_impact_en=(np.nan, 0.0)) == []
 
 
 def test_what_is_not_known_yet_is_left_out():

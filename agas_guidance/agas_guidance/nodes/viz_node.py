@@ -1,7 +1,8 @@
 """viz_node: the drop's live 3D scene as ``visualization_msgs/MarkerArray`` (RViz, Foxglove).
 
 Thin shell over :func:`agas_guidance.scene.drop_scene`. Subscribes ``/sim/truth``,
-``/sim/wind``, ``/guidance/plan`` (latched) and ``/guidance/status``; publishes ``/viz/scene``
+``/sim/wind``, ``/guidance/plan`` (latched), ``/guidance/status`` and (law ``pip``)
+``/guidance/predicted_impact``; publishes ``/viz/scene``
 (every marker in the REP-105 ``world_frame``, stamped with the truth's sim time) with the
 first truth message of every period of ``rate_hz`` (sim time), so it is recorded in the
 drop's bag like every other topic. The markers that do not move
@@ -13,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 from agas_interfaces.msg import GuidanceStatus
-from geometry_msgs.msg import Point, Vector3Stamped
+from geometry_msgs.msg import Point, PointStamped, Vector3Stamped
 from nav_msgs.msg import Odometry, Path
 from rclpy.node import Node
 from visualization_msgs.msg import Marker, MarkerArray
@@ -46,6 +47,7 @@ class VizNode(Node):
         self._wind = None
         self._plan = None
         self._status: GuidanceStatus | None = None
+        self._impact = None
         self._static_due_ns: int | None = None      # next send of the static markers
         self._period_ns = round(1e9 / self._p['rate_hz'])
         self._last_period: int | None = None
@@ -54,6 +56,8 @@ class VizNode(Node):
         self.create_subscription(Vector3Stamped, '/sim/wind', self._on_wind, SIM_STREAM)
         self.create_subscription(Path, '/guidance/plan', self._on_plan, LATCHED)
         self.create_subscription(GuidanceStatus, '/guidance/status', self._on_status,
+                                 SIM_STREAM)
+        self.create_subscription(PointStamped, '/guidance/predicted_impact', self._on_impact,
                                  SIM_STREAM)
 
     def _on_wind(self, msg: Vector3Stamped) -> None:
@@ -67,6 +71,9 @@ class VizNode(Node):
     def _on_status(self, msg: GuidanceStatus) -> None:
         self._status = msg
 
+    def _on_impact(self, msg: PointStamped) -> None:
+        self._impact = (msg.point.x, msg.point.y)
+
     def _on_truth(self, msg: Odometry) -> None:
         ns, pos, _, yaw = odometry_to_arrays(msg)
         if self._last_period is not None and ns // self._period_ns <= self._last_period:
@@ -78,7 +85,7 @@ class VizNode(Node):
             planned_en=None if s is None else (s.planned.x, s.planned.y),
             cone_radius_m=None if s is None else s.cone_radius_m,
             estimate=None if s is None else (s.estimate.x, s.estimate.y, s.estimate.z),
-            target_en=self._p['target_enu_m'])
+            target_en=self._p['target_enu_m'], predicted_impact_en=self._impact)
         if self._static_due_ns is not None and ns < self._static_due_ns:
             items = [i for i in items if i.ns not in STATIC]
         elif self._plan is not None:
