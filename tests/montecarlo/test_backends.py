@@ -23,6 +23,16 @@ def assert_same_drops(r: mc.MonteCarloResult, ref: mc.MonteCarloResult) -> None:
     assert all(np.array_equal(r.values[c], ref.values[c]) for c in mc.VALUE_COLUMNS)
 
 
+@pytest.fixture(autouse=True)
+def _environment_kept():
+    """A LocalCluster made here (not through DaskBackend) writes its workers' settings into
+    os.environ (OPENBLAS_NUM_THREADS=1, ...): put it back for the tests that follow."""
+    saved = dict(os.environ)
+    yield
+    os.environ.clear()
+    os.environ.update(saved)
+
+
 @pytest.fixture(scope='module')
 def reference():
     """40 short drops in this process, one chunk."""

@@ -86,7 +86,9 @@ def test_a_request_past_its_time_limit_is_cancelled_and_the_worker_serves_on(
     workers = set(node._pool._processes)
     # the limit is a run-time parameter
     assert node.set_parameters([Parameter('time_limit_s', value=0.3)])[0].successful
-    slow = [call(0, fc=fc, order=13) for fc in (9, 13)]   # > 1 s each; the second queued
+    # 20 starts: seconds each, also on a fast machine (one order-13 start is ~0.1 s); the
+    # second is queued behind the first
+    slow = [call(0, fc=fc, order=13, n_starts=20) for fc in (9, 13)]
     assert spin_until(lambda: all(f.done() for f in slow), 30.0)
     for f, fc in zip(slow, (9, 13), strict=True):
         r = f.result()
@@ -99,7 +101,7 @@ def test_a_request_past_its_time_limit_is_cancelled_and_the_worker_serves_on(
     assert set(node._pool._processes) == workers and os.getpid() not in workers
     # a cancelled result was not cached
     assert node.set_parameters([Parameter('time_limit_s', value=0.0)])[0].successful
-    again = call(0, fc=9, order=13)
+    again = call(0, fc=9, order=13, n_starts=20)
     assert spin_until(again.done, 120.0)
     assert again.result().success and not again.result().cached
     bad = node.set_parameters([Parameter('queue_size', value=-1)])[0]
