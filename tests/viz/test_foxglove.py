@@ -21,6 +21,7 @@ websockets_client = pytest.importorskip('websockets.sync.client')
 from rclpy.serialization import deserialize_message  # noqa: E402
 from sensor_msgs.msg import NavSatFix  # noqa: E402
 from visualization_msgs.msg import MarkerArray  # noqa: E402
+from websockets.exceptions import ConnectionClosed  # noqa: E402
 
 pytestmark = pytest.mark.ros
 SUBPROTOCOL = 'foxglove.sdk.v1'        # the pinned foxglove-sdk's name of the protocol
@@ -64,6 +65,8 @@ def test_a_foxglove_client_sees_the_whole_drop(tmp_path):
                     frame = ws.recv(timeout=1.0)
                 except TimeoutError:
                     continue
+                except (ConnectionClosed, ConnectionResetError):
+                    break           # the drop is down and the bridge gone: judge what came
                 if isinstance(frame, str):
                     op = json.loads(frame)
                     if op['op'] == 'advertise':
