@@ -71,7 +71,13 @@ def test_a_foxglove_client_sees_the_whole_drop(tmp_path):
                     op = json.loads(frame)
                     if op['op'] == 'advertise':
                         channels.update({c['topic']: c for c in op['channels']})
-                    if not subscribed and set(wanted) <= set(channels):
+                    again = op['op'] == 'status' and 'Unknown channel' in op['message']
+                    if (again or not subscribed) and set(wanted) <= set(channels):
+                        # foxglove-sdk 0.30.3 can answer "Unknown channel ID" to a subscription
+                        # sent within milliseconds of the channel's advertisement (seen about
+                        # 1 run in 6): subscribe as a viewer would, a moment later, and again
+                        # if it says so
+                        time.sleep(0.5)
                         ws.send(json.dumps({'op': 'subscribe', 'subscriptions': [
                             {'id': sid, 'channelId': channels[t]['id']}
                             for t, sid in wanted.items()]}))
