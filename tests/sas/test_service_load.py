@@ -20,6 +20,7 @@ def _node_and_clients(ros_context, executor, spin_until, n_clients, **params):
     from rclpy.node import Node
     from rclpy.parameter import Parameter
 
+    from agas_common.qos import SERVICE_ALL_REQUESTS
     from sas_optimizer.nodes.sas_design_node import SasDesignNode
     node = SasDesignNode(context=ros_context, parameter_overrides=[
         Parameter(k, value=v) for k, v in params.items()])
@@ -28,7 +29,11 @@ def _node_and_clients(ros_context, executor, spin_until, n_clients, **params):
     for k in range(n_clients):
         probe = Node(f'client_{k}', context=ros_context)
         executor.add_node(probe)
-        clients.append({name: probe.create_client(DesignSas, f'/sas/{name}')   # default QoS
+        # KEEP_ALL on the client's side too: with rclpy's default (KEEP_LAST 10) its response
+        # reader can overwrite an answer when 50 arrive faster than it takes them (seen once
+        # in a full run: 49 of 50 answered); docs/sas_service.md
+        clients.append({name: probe.create_client(DesignSas, f'/sas/{name}',
+                                                  qos_profile=SERVICE_ALL_REQUESTS)
                         for name in ('design', 'evaluate')})
     assert spin_until(lambda: all(c.service_is_ready() for cs in clients for c in cs.values()),
                       10.0)
