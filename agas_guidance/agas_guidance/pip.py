@@ -119,7 +119,7 @@ def drift_grid(estimator: WindEstimator, plant: PlantParams, altitude_m: np.ndar
     spacing (n,) m, and the drift integral D (n, G, 2), m (module docstring, step 4)."""
     spacing = np.maximum(altitude_m, 1.0) / (levels - 1)
     z = spacing[:, None] * np.arange(levels)                      # (n, G)
-    wind = np.stack([estimator.predicted(z[:, j]) for j in range(levels)], axis=1)
+    wind = estimator.predicted_grid(z)                            # (n, G, 2)
     rate = steady_descent_rate(plant, z.T).T                      # (n, G)
     per_m = wind / rate[..., None]
     steps = 0.5 * (per_m[:, 1:] + per_m[:, :-1]) * spacing[:, None, None]
@@ -300,9 +300,6 @@ class _TakeEstimator:
     def __init__(self, estimator: WindEstimator, rows: np.ndarray):
         self._e = estimator
         self._rows = rows
-        self._forecast = estimator.forecast.take(rows)
 
-    def predicted(self, altitude_m: np.ndarray) -> np.ndarray:
-        e = self._e
-        rho = e.correlation(altitude_m, self._rows)
-        return self._forecast.at(altitude_m) + rho[:, None] * e.ref_error[self._rows]
+    def predicted_grid(self, altitude_m: np.ndarray) -> np.ndarray:
+        return self._e.predicted_grid(altitude_m, self._rows)

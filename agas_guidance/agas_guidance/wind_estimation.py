@@ -244,6 +244,18 @@ class WindEstimator:
         rho = self.correlation(altitude_m)
         return self.forecast.at(altitude_m) + rho[:, None] * self.ref_error
 
+    def predicted_grid(self, altitude_m: np.ndarray, rows=None) -> np.ndarray:
+        """Predicted wind (m, G, 2), m/s, at altitudes (m, G) of the drops ``rows`` (default
+        all): :meth:`predicted` for every level of every drop in one call (the forecast table
+        of each drop repeated G times)."""
+        m, g = altitude_m.shape
+        rows = np.arange(self.n) if rows is None else np.asarray(rows)
+        cols = np.repeat(rows, g)
+        z = altitude_m.reshape(-1)
+        rho = self.correlation(z, cols)
+        wind = self.forecast.take(cols).at(z) + rho[:, None] * self.ref_error[cols]
+        return wind.reshape(m, g, 2)
+
     def predicted_variance(self, altitude_m: np.ndarray) -> np.ndarray:
         """Per-component variance (n,) of :meth:`predicted`, m^2/s^2."""
         rho = self.correlation(altitude_m)
