@@ -14,7 +14,7 @@ itself. At each navigation epoch where no action is being held:
    (neutral), or vent one riser (A, B, C, D) or two adjacent ones (AB, BC, CD, DA) for each
    hold time, then re-pressurise.
 4. **Prediction** of each candidate's impact point, all n x K at once, with the plant's own
-   equations: from the navigation estimate (position, GPS velocity, heading) the candidates are
+   equations: from the navigation estimate (filtered position, GPS velocity, heading) the candidates are
    integrated by :func:`agas_sim.core.dynamics.rk4_step` with a coarse step ``step_s`` (riser
    drive :func:`~agas_sim.core.dynamics.riser_drive` on for the hold time, turning at the
    estimated rate, in the predicted wind) for the longest hold plus ``SETTLE_STEPS`` steps;
@@ -22,11 +22,21 @@ itself. At each navigation epoch where no action is being held:
    D(z) = int_0^z w_pred(z') / w_d(z') dz' (steady descent rate w_d of eq. 10,
    :func:`~agas_sim.core.dynamics.steady_descent_rate`), a trapezoid over ``DRIFT_LEVELS``
    levels. The actuators' lags (0.8-1.5 s) are left out of the prediction [simplification].
+   The start position: with ``navigation: raw`` the law keeps its own constant-velocity
+   Kalman filter over the fixes (:class:`~agas_guidance.navigation.Navigator` ``kalman``),
+   so the raw fixes' jitter does not reach the prediction (with ``kalman`` it uses the
+   scenario's filter); the SA error, correlated over ~100 s, stays.
 5. **Filter.** Raw fixes jump by metres from epoch to epoch, and so does every prediction
    made from them. The neutral prediction is therefore filtered: prior = the impact the
    action chosen last was predicted to give, measurement = the new neutral prediction, gain
    ``IMPACT_GAIN``; the candidates keep their predicted shifts from neutral.
-6. **Choice.** cost_k = |predicted impact_k - target| + ``input_price_m`` x (new vents of k);
+6. **Choice.** cost_k = expected miss_k + ``input_price_m`` x (new vents of k), the expected
+   miss sqrt(|predicted impact_k - target|^2 + (``UNCERTAINTY_WEIGHT`` sigma_D)^2) with
+   sigma_D the prior spread of the drift still to come (forecast error sigma_f, correlation
+   length L, descent z / w_d: sigma_D^2 ~ sigma_f^2 2 L z / w_d^2): high up, where the wind
+   below is unknown, a predicted gain is worth less than near the ground, and the gas is kept
+   for the last few hundred metres (the Rician mean of a miss with an uncertain offset grows
+   like this);
    a candidate needing more new vents than the gas left (the budget minus the inputs this law
    has used, and what the actuators report) is excluded (hard limit). The cheapest is
    commanded and held for its hold time; neutral (cost = predicted miss) wins when no action
@@ -59,6 +69,10 @@ SETTLE_STEPS = 1
 IMPACT_GAIN = 0.3
 #: Altitude levels of the drift integral.
 DRIFT_LEVELS = 41
+#: Weight of the drift uncertainty in the expected miss (step 6) [chosen on 300 drops of the
+#: paper study, fast turns and the harder config: 0.1 / 0.2 / 0.5 give CEP 55.9 / 56.6 /
+#: 62.4 m, 129 / 113 / 106 m, 88.7 / 85.7 / 94.2 m].
+UNCERTAINTY_WEIGHT = 0.2
 
 
 @dataclass(frozen=True)
@@ -213,6 +227,8 @@ class PipGuidance:
         self.planned_en = np.full((n, 2), np.nan)
         self.gps_valid = np.zeros(n, bool)
         self.decisions = 0                          #: candidate predictions made (drops)
+        # the law's own position filter when the scenario navigates on raw fixes (step 4)
+        self._filter = Navigator('kalman', n, dt) if navigator.mode == 'raw' else None
 
     @property
     def turn_rate_rad_s(self) -> np.ndarray:
@@ -242,6 +258,9 @@ class PipGuidance:
         fix_sigma, vel_sigma, yaw_sigma = sigmas
         self.nav.update(fix_enu, fix_ok, velocity_enu, yaw_meas, *sigmas)
         est = self.nav.position
+        if self._filter is not None:
+            self._filter.update(fix_enu, fix_ok, velocity_enu, yaw_meas, *sigmas)
+            est = np.where(np.isfinite(self._filter.position), self._filter.position, est)
         alt = np.where(np.isfinite(est[:, 2]), est[:, 2], self.release_altitude_m)
         self.planned_en = self.plan.at(alt)
         self._track_yaw(yaw_meas, yaw_sigma)
@@ -271,7 +290,10 @@ class PipGuidance:
         new = (self._risers[None] & ~vented[rows, None, :]).sum(axis=2)       # (m, K)
         gas = self.params.gas_budget_inputs - self.inputs_used[rows]
         gas = np.where(remaining[rows] >= 0, np.minimum(gas, remaining[rows]), gas)
-        cost = np.where(new <= gas[:, None], miss + self.params.input_price_m * new, np.inf)
+        spread = UNCERTAINTY_WEIGHT * self._drift_sigma(rows, alt[rows])
+        expected = np.sqrt(miss ** 2 + spread[:, None] ** 2)
+        price = self.params.input_price_m * new
+        cost = np.where(new <= gas[:, None], expected + price, np.inf)
         best = np.argmin(cost, axis=1)
         self.predicted_impact_en[rows] = impacts[:, 0]
         self.error_m[rows] = miss[:, 0]
@@ -280,6 +302,15 @@ class PipGuidance:
         self.inputs_used[rows] += new[np.arange(rows.size), best]
         self._expected[rows] = impacts[np.arange(rows.size), best]
         return self._risers[best]
+
+    def _drift_sigma(self, rows, altitude_m) -> np.ndarray:
+        """Prior spread (m,) m of the drift still to come, per component: a forecast error
+        of sigma_f with correlation length L along altitude, integrated over the descent
+        z / w_d, has variance ~ sigma_f^2 2 L z / w_d^2 (z >> L) (step 6)."""
+        wind = self.wind.params
+        z = np.maximum(altitude_m, 0.0)
+        rate = steady_descent_rate(_take(self.plant, rows), z)
+        return wind.forecast_sigma_mps * np.sqrt(2.0 * wind.correlation_length_m * z) / rate
 
     def _smooth(self, rows, impacts) -> np.ndarray:
         """Filter the neutral prediction: prior = the impact the last chosen action was
