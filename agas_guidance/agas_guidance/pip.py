@@ -16,12 +16,15 @@ itself. At each navigation epoch where no action is being held:
 4. **Prediction** of each candidate's impact point, all n x K at once, with the plant's own
    equations: from the navigation estimate (filtered position, GPS velocity, heading) the candidates are
    integrated by :func:`agas_sim.core.dynamics.rk4_step` with a coarse step ``step_s`` (riser
-   drive :func:`~agas_sim.core.dynamics.riser_drive` on for the hold time, turning at the
-   estimated rate, in the predicted wind) for the longest hold plus ``SETTLE_STEPS`` steps;
+   drive :func:`~agas_sim.core.dynamics.riser_drive` of the valves vented for the hold time,
+   their contraction following the actuators' first-order lags (vent 1.5 s, re-pressurise
+   0.8 s: :mod:`agas_sim.core.pma`'s nominal time constants, from every riser pressurised),
+   turning at the estimated rate, in the predicted wind) for the longest hold plus
+   ``SETTLE_STEPS`` steps;
    from there down the canopy drifts: impact = position + the drift integral
    D(z) = int_0^z w_pred(z') / w_d(z') dz' (steady descent rate w_d of eq. 10,
    :func:`~agas_sim.core.dynamics.steady_descent_rate`), a trapezoid over ``DRIFT_LEVELS``
-   levels. The actuators' lags (0.8-1.5 s) are left out of the prediction [simplification].
+   levels.
    The start position: with ``navigation: raw`` the law keeps its own constant-velocity
    Kalman filter over the fixes (:class:`~agas_guidance.navigation.Navigator` ``kalman``),
    so the raw fixes' jitter does not reach the prediction (with ``kalman`` it uses the
@@ -53,6 +56,7 @@ import numpy as np
 from agas_sim.core.altitude_tables import AltitudeTable
 from agas_sim.core.dynamics import (PlantParams, PlantState, riser_drive, rk4_step,
                                     steady_descent_rate)
+from agas_sim.core.pma import PRESSURISE_TIME_CONSTANT_S, VENT_TIME_CONSTANT_S
 
 from .navigation import (INITIAL_YAW_RATE_SIGMA_RAD_S, YAW_ACCEL_SIGMA_RAD_S2, BatchKalman,
                          Navigator, _cv_matrices, _wrap)
@@ -62,16 +66,19 @@ from .wind_estimation import WindEstimator, WindEstimatorParams, _take
 RISER_SETS = np.array([[0, 0, 0, 0],
                        [1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1],
                        [1, 1, 0, 0], [0, 1, 1, 0], [0, 0, 1, 1], [1, 0, 0, 1]], dtype=bool)
-#: Coarse prediction steps after the longest hold (the drive and the apparent mass settle).
-SETTLE_STEPS = 1
+#: Coarse prediction steps after the longest hold (the re-pressurised riser, time constant
+#: 0.8 s, and the apparent mass settle) [chosen: 1 step leaves 29 % of the drive; 300 drops of
+#: the paper study: CEP 64.8 m with 1, 59.5 m with 3].
+SETTLE_STEPS = 3
 #: Gain of the predicted-impact filter (step 5) [chosen: 0.3 takes the perfect-wind CEP from
 #: 27 to 18 m; 0.6 gives 22 m].
 IMPACT_GAIN = 0.3
 #: Altitude levels of the drift integral.
 DRIFT_LEVELS = 41
-#: Weight of the drift uncertainty in the expected miss (step 6) [chosen on 300 drops of the
-#: paper study, fast turns and the harder config: 0.1 / 0.2 / 0.5 give CEP 55.9 / 56.6 /
-#: 62.4 m, 129 / 113 / 106 m, 88.7 / 85.7 / 94.2 m].
+#: Weight of the drift uncertainty in the expected miss (step 6) [chosen on 300 drops each of
+#: the paper study, fast turns and the harder config: 0 / 0.1 / 0.15 / 0.2 give CEP
+#: 53.0 (without the valve lags) / 55.4 / 58.7 / 59.5 m, 154 / 118 / 106 / 100 m,
+#: 95 / 85.5 / 82.9 / 83.3 m: a little on the paper study for a lot on the others].
 UNCERTAINTY_WEIGHT = 0.2
 
 
@@ -154,14 +161,20 @@ def predict_impacts(plant: PlantParams, state: PlantState, turn_rate: np.ndarray
     params = PlantParams(*(turn_rate[cols] if f == 'turn_rate_rad_s' else getattr(params, f)
                            for f in PlantParams.__dataclass_fields__))
     vented = np.tile(risers, (n, 1))                                  # (m, 4)
-    drive = riser_drive(vented, (~vented).astype(float), params.dual_input_factor).T  # (2, m)
     hold = np.tile(holds, n)
+    c_hold = np.where(vented, np.exp(-hold / VENT_TIME_CONSTANT_S)[:, None], 1.0)
     s = PlantState(pos=state.pos[cols], vel=state.vel[cols], yaw=state.yaw[cols])
     steps = int(round(max(holds) / step_s)) + SETTLE_STEPS
+    stages = np.array([0.0, 0.5, 1.0]) * step_s
     for i in range(steps):
-        on = (i + 1) * step_s <= hold + 1e-9
-        d = np.where(on, drive, 0.0)
-        nxt = rk4_step(params, s, 0.0, step_s, grid, np.stack([d, d, d]))
+        t = (i * step_s + stages)[:, None]                            # (3, 1)
+        # the valves' first-order lag (pma): vent from pressurised, re-pressurise at the end
+        c = np.where(t[..., None] <= hold[:, None],
+                     np.where(vented, np.exp(-t / VENT_TIME_CONSTANT_S)[..., None], 1.0),
+                     1.0 + (c_hold - 1.0) * np.exp(
+                         -np.maximum(t - hold, 0.0) / PRESSURISE_TIME_CONSTANT_S)[..., None])
+        d = riser_drive(vented, c, params.dual_input_factor).transpose(0, 2, 1)  # (3, 2, m)
+        nxt = rk4_step(params, s, 0.0, step_s, grid, d)
         up = s.pos[:, 2] > 0.0
         s = PlantState(pos=np.where(up[:, None], nxt.pos, s.pos),
                        vel=np.where(up[:, None], nxt.vel, s.vel), yaw=nxt.yaw)
