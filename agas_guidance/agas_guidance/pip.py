@@ -21,7 +21,10 @@ itself. At each navigation epoch where no action is being held:
    0.8 s: :mod:`agas_sim.core.pma`'s nominal time constants, from every riser pressurised),
    turning at the estimated rate, in the predicted wind) for the longest hold plus
    ``SETTLE_STEPS`` steps;
-   from there down the canopy drifts: impact = position + the drift integral
+   from there down the canopy drifts: impact = position + the apparent-mass lag (eqs 7-8,
+   time constant tau_h of :func:`~agas_guidance.wind_estimation.lag_time_s`: the
+   air-relative velocity left decays, tau_h (V_G,h - w(z)), and the canopy lags the wind's
+   change on the way down, tau_h (w(z) - w(0))) + the drift integral
    D(z) = int_0^z w_pred(z') / w_d(z') dz' (steady descent rate w_d of eq. 10,
    :func:`~agas_sim.core.dynamics.steady_descent_rate`), a trapezoid over ``DRIFT_LEVELS``
    levels.
@@ -60,7 +63,7 @@ from agas_sim.core.pma import PRESSURISE_TIME_CONSTANT_S, VENT_TIME_CONSTANT_S
 
 from .navigation import (INITIAL_YAW_RATE_SIGMA_RAD_S, YAW_ACCEL_SIGMA_RAD_S2, BatchKalman,
                          Navigator, _cv_matrices, _wrap)
-from .wind_estimation import WindEstimator, WindEstimatorParams, _take
+from .wind_estimation import WindEstimator, WindEstimatorParams, _take, lag_time_s
 
 #: Candidate riser sets: none, A, B, C, D, AB, BC, CD, DA.
 RISER_SETS = np.array([[0, 0, 0, 0],
@@ -185,7 +188,14 @@ def predict_impacts(plant: PlantParams, state: PlantState, turn_rate: np.ndarray
     flat = drift.reshape(-1, 2)
     lo = flat[grid.base + j]
     below = lo + f * (flat[grid.base + j + 1] - lo)
-    return (s.pos[:, :2] + below).reshape(n, k, 2)
+    # apparent-mass lag (eqs 7-8, time constant tau_h): the air-relative velocity left decays,
+    # carrying the canopy a further tau_h (V_G,h - w(z)), and on the way down the canopy lags
+    # the wind's change by tau_h dw/dt, which adds up to tau_h (w(z) - w(0))
+    tau, tau0 = lag_time_s(params, z), lag_time_s(params, np.zeros_like(z))
+    w_z, w_0 = grid.at_columns(z).T, grid.flat[grid.base]
+    coast = (tau[:, None] * (s.vel[:, :2] - w_z)
+             + (0.5 * (tau + tau0))[:, None] * (w_z - w_0))
+    return (s.pos[:, :2] + below + coast).reshape(n, k, 2)
 
 
 class PipGuidance:

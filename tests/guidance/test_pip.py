@@ -41,25 +41,33 @@ def test_neutral_prediction_is_the_plants_uncontrolled_impact():
     predicted = _predict(plant, params, est, np.zeros((1, 4), bool), np.zeros(1))[0]
     plant.run_to_ground()
     drift = np.hypot(*plant.impact_pos[0, :2])                      # ~630 m
-    assert np.hypot(*(predicted - plant.impact_pos[0, :2])) < 0.01 * drift
+    # the apparent-mass lag through the shear (~4 m here) is in the prediction
+    assert np.hypot(*(predicted - plant.impact_pos[0, :2])) < 0.002 * drift
 
 
 @pytest.mark.parametrize('turn_deg_s', [0.0, 6.0])
-def test_a_held_vent_moves_the_impact_as_the_plant_does(turn_deg_s):
+@pytest.mark.parametrize('hold_s', [3.0, 12.0])
+def test_a_held_vent_moves_the_impact_as_the_plant_does(turn_deg_s, hold_s):
     turn = np.radians(turn_deg_s)
     plant, params, est = _setup(turn)
     risers = np.array([[False] * 4, [True, False, False, False]])
-    pred = _predict(plant, params, est, risers, np.array([0.0, 12.0]), turn)
+    pred = _predict(plant, params, est, risers, np.array([0.0, hold_s]), turn)
     plant.command(np.array([[True, False, False, False]]))
-    for _ in range(240):                               # 12 s vented, then pressurised
+    for _ in range(int(round(hold_s / 0.05))):         # vented for the hold (50 ms steps)
         plant.step()
     plant.command(np.zeros((1, 4), bool))
     plant.run_to_ground()
-    shift_true = plant.impact_pos[0, :2] - pred[0]
+    shift_true = plant.impact_pos[0, :2] - plant_uncontrolled_impact(turn)
     shift_pred = pred[1] - pred[0]
-    assert np.hypot(*shift_pred) > 25.0
-    # the actuator lags are left out of the prediction: a few metres of a ~40 m shift
-    assert np.hypot(*(shift_pred - shift_true)) < 0.15 * np.hypot(*shift_true) + 2.0
+    assert np.hypot(*shift_pred) > 2.0 * hold_s
+    # valve lags and apparent mass in the prediction: within a few % of a 8-40 m shift
+    assert np.hypot(*(shift_pred - shift_true)) < 0.03 * np.hypot(*shift_true) + 0.3
+
+
+def plant_uncontrolled_impact(turn):
+    plant, _, _ = _setup(turn)
+    plant.run_to_ground()
+    return plant.impact_pos[0, :2]
 
 
 @pytest.fixture(scope='module')
