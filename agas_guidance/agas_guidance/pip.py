@@ -70,8 +70,7 @@ RISER_SETS = np.array([[0, 0, 0, 0],
                        [1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1],
                        [1, 1, 0, 0], [0, 1, 1, 0], [0, 0, 1, 1], [1, 0, 0, 1]], dtype=bool)
 #: Coarse prediction steps after the longest hold (the re-pressurised riser, time constant
-#: 0.8 s, and the apparent mass settle) [chosen: 1 step leaves 29 % of the drive; 300 drops of
-#: the paper study: CEP 64.8 m with 1, 59.5 m with 3].
+#: 0.8 s, settles; 1 step would leave 29 % of the drive out of the prediction).
 SETTLE_STEPS = 3
 #: Gain of the predicted-impact filter (step 5) [chosen: 0.3 takes the perfect-wind CEP from
 #: 27 to 18 m; 0.6 gives 22 m].
@@ -79,9 +78,9 @@ IMPACT_GAIN = 0.3
 #: Altitude levels of the drift integral.
 DRIFT_LEVELS = 41
 #: Weight of the drift uncertainty in the expected miss (step 6) [chosen on 300 drops each of
-#: the paper study, fast turns and the harder config: 0 / 0.1 / 0.15 / 0.2 give CEP
-#: 53.0 (without the valve lags) / 55.4 / 58.7 / 59.5 m, 154 / 118 / 106 / 100 m,
-#: 95 / 85.5 / 82.9 / 83.3 m: a little on the paper study for a lot on the others].
+#: the paper study, fast turns and the harder config: 0.1 / 0.2 give CEP 54.8 / 57.8 m,
+#: 109 / 98 m, 88 / 82 m; 0 (before the lags were in the prediction) 53 / 154 / 95 m; 0.5
+#: 62 / 106 / 94 m: a few metres on the paper study for a lot on the others].
 UNCERTAINTY_WEIGHT = 0.2
 
 
