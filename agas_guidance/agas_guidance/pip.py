@@ -119,21 +119,24 @@ class PipParams:
 
 class _GridWind:
     """Predicted wind of the candidate columns from a per-drop uniform altitude grid: the
-    ``at_columns`` interface :func:`~agas_sim.core.dynamics.rk4_step` asks a wind table for."""
+    ``at_columns`` interface :func:`~agas_sim.core.dynamics.rk4_step` asks a wind table for.
+    Columns are candidate-major (column c is drop c mod n); a call with fewer altitudes than
+    columns is for the first ones."""
 
     def __init__(self, grid_wind: np.ndarray, spacing_m: np.ndarray, k: int):
         n, g, _ = grid_wind.shape
         self.flat = grid_wind.reshape(n * g, 2)
-        self.base = np.repeat(np.arange(n) * g, k)
-        self.spacing = np.repeat(spacing_m, k)
+        self.base = np.tile(np.arange(n) * g, k)
+        self.spacing = np.tile(spacing_m, k)
         self.last = g - 1
 
     def at_columns(self, z: np.ndarray) -> np.ndarray:
-        u = np.clip(z / self.spacing, 0.0, self.last)
+        m = z.shape[0]
+        u = np.clip(z / self.spacing[:m], 0.0, self.last)
         j = np.minimum(u.astype(int), self.last - 1)
         f = (u - j)[:, None]
-        lo = self.flat[self.base + j]
-        return (lo + f * (self.flat[self.base + j + 1] - lo)).T
+        lo = self.flat[self.base[:m] + j]
+        return (lo + f * (self.flat[self.base[:m] + j + 1] - lo)).T
 
 
 def drift_grid(estimator: WindEstimator, plant: PlantParams, altitude_m: np.ndarray,
@@ -158,29 +161,37 @@ def predict_impacts(plant: PlantParams, state: PlantState, turn_rate: np.ndarray
     n, k = plant.n, len(holds)
     wind, spacing, drift = drift_grid(estimator, plant, state.pos[:, 2])
     grid = _GridWind(wind, spacing, k)
-    cols = np.repeat(np.arange(n), k)
+    # candidate-major columns, longest first: a candidate is integrated until its hold and
+    # the settling steps are over, so the columns still integrating are a prefix (views)
+    order = np.argsort(-holds, kind='stable')
+    holds, risers = holds[order], risers[order]
+    cols = np.tile(np.arange(n), k)
     params = _take(plant, cols)
     params = PlantParams(*(turn_rate[cols] if f == 'turn_rate_rad_s' else getattr(params, f)
                            for f in PlantParams.__dataclass_fields__))
-    vented = np.tile(risers, (n, 1))                                  # (m, 4)
-    hold = np.tile(holds, n)
+    vented = np.repeat(risers, n, axis=0)                             # (m, 4)
+    hold = np.repeat(holds, n)
     c_hold = np.where(vented, np.exp(-hold / VENT_TIME_CONSTANT_S)[:, None], 1.0)
-    s = PlantState(pos=state.pos[cols], vel=state.vel[cols], yaw=state.yaw[cols])
-    steps = int(round(max(holds) / step_s)) + SETTLE_STEPS
+    pos, vel, yaw = state.pos[cols], state.vel[cols], state.yaw[cols]
+    ends = np.rint(holds / step_s).astype(int) + SETTLE_STEPS         # steps of each candidate
     stages = np.array([0.0, 0.5, 1.0]) * step_s
-    for i in range(steps):
+    for i in range(int(ends[0])):
+        m = n * int(np.count_nonzero(ends > i))
+        sub = PlantParams(*(getattr(params, f)[:m] for f in PlantParams.__dataclass_fields__))
         t = (i * step_s + stages)[:, None]                            # (3, 1)
         # the valves' first-order lag (pma): vent from pressurised, re-pressurise at the end
-        c = np.where(t[..., None] <= hold[:, None],
-                     np.where(vented, np.exp(-t / VENT_TIME_CONSTANT_S)[..., None], 1.0),
-                     1.0 + (c_hold - 1.0) * np.exp(
-                         -np.maximum(t - hold, 0.0) / PRESSURISE_TIME_CONSTANT_S)[..., None])
-        d = riser_drive(vented, c, params.dual_input_factor).transpose(0, 2, 1)  # (3, 2, m)
-        nxt = rk4_step(params, s, 0.0, step_s, grid, d)
-        up = s.pos[:, 2] > 0.0
-        s = PlantState(pos=np.where(up[:, None], nxt.pos, s.pos),
-                       vel=np.where(up[:, None], nxt.vel, s.vel), yaw=nxt.yaw)
-    z = np.maximum(s.pos[:, 2], 0.0)
+        c = np.where(t[..., None] <= hold[:m, None],
+                     np.where(vented[:m], np.exp(-t / VENT_TIME_CONSTANT_S)[..., None], 1.0),
+                     1.0 + (c_hold[:m] - 1.0) * np.exp(
+                         -np.maximum(t - hold[:m], 0.0) / PRESSURISE_TIME_CONSTANT_S)[..., None])
+        d = riser_drive(vented[:m], c, sub.dual_input_factor).transpose(0, 2, 1)  # (3, 2, m)
+        nxt = rk4_step(sub, PlantState(pos=pos[:m], vel=vel[:m], yaw=yaw[:m]), 0.0, step_s,
+                       grid, d)
+        up = pos[:m, 2] > 0.0
+        pos[:m] = np.where(up[:, None], nxt.pos, pos[:m])
+        vel[:m] = np.where(up[:, None], nxt.vel, vel[:m])
+        yaw[:m] = nxt.yaw
+    z = np.maximum(pos[:, 2], 0.0)
     u = np.clip(z / grid.spacing, 0.0, grid.last)
     j = np.minimum(u.astype(int), grid.last - 1)
     f = (u - j)[:, None]
@@ -192,9 +203,12 @@ def predict_impacts(plant: PlantParams, state: PlantState, turn_rate: np.ndarray
     # the wind's change by tau_h dw/dt, which adds up to tau_h (w(z) - w(0))
     tau, tau0 = lag_time_s(params, z), lag_time_s(params, np.zeros_like(z))
     w_z, w_0 = grid.at_columns(z).T, grid.flat[grid.base]
-    coast = (tau[:, None] * (s.vel[:, :2] - w_z)
+    coast = (tau[:, None] * (vel[:, :2] - w_z)
              + (0.5 * (tau + tau0))[:, None] * (w_z - w_0))
-    return (s.pos[:, :2] + below + coast).reshape(n, k, 2)
+    impact = (pos[:, :2] + below + coast).reshape(k, n, 2).transpose(1, 0, 2)
+    out = np.empty_like(impact)
+    out[:, order] = impact
+    return out
 
 
 class PipGuidance:
