@@ -14,12 +14,13 @@ itself. At each navigation epoch where no action is being held:
    (neutral), or vent one riser (A, B, C, D) or two adjacent ones (AB, BC, CD, DA) for each
    hold time, then re-pressurise.
 4. **Prediction** of each candidate's impact point, all n x K at once, with the plant's own
-   equations: from the navigation estimate (filtered position, GPS velocity, heading) the candidates are
-   integrated by :func:`agas_sim.core.dynamics.rk4_step` with a coarse step ``step_s`` (riser
-   drive :func:`~agas_sim.core.dynamics.riser_drive` of the valves vented for the hold time,
+   equations: from the navigation estimate (filtered position, GPS velocity, heading) the
+   candidates are integrated by :func:`agas_sim.core.dynamics.rk4_step` with a coarse step
+   ``step_s`` (riser drive :func:`~agas_sim.core.dynamics.riser_drive` of the valves vented
+   for the hold time,
    their contraction following the actuators' first-order lags (vent 1.5 s, re-pressurise
    0.8 s: :mod:`agas_sim.core.pma`'s nominal time constants, from every riser pressurised),
-   turning at the estimated rate, in the predicted wind) for the longest hold plus
+   turning at the estimated rate, in the predicted wind) each for its hold plus
    ``SETTLE_STEPS`` steps;
    from there down the canopy drifts: impact = position + the apparent-mass lag (eqs 7-8,
    time constant tau_h of :func:`~agas_guidance.wind_estimation.lag_time_s`: the
@@ -45,7 +46,7 @@ itself. At each navigation epoch where no action is being held:
    like this);
    a candidate needing more new vents than the gas left (the budget minus the inputs this law
    has used, and what the actuators report) is excluded (hard limit). The cheapest is
-   commanded and held for its hold time; neutral (cost = predicted miss) wins when no action
+   commanded and held for its hold time; neutral (cost = expected miss) wins when no action
    gains more than its price, so the law commands nothing then.
 
 Without a valid fix the vented risers stay vented (hold), as with bang-bang.
