@@ -14,22 +14,39 @@ itself. At each navigation epoch where no action is being held:
    (neutral), or vent one riser (A, B, C, D) or two adjacent ones (AB, BC, CD, DA) for each
    hold time, then re-pressurise.
 4. **Prediction** of each candidate's impact point, all n x K at once, with the plant's own
-   equations: from the navigation estimate (position, GPS velocity, heading) the candidates are
-   integrated by :func:`agas_sim.core.dynamics.rk4_step` with a coarse step ``step_s`` (riser
-   drive :func:`~agas_sim.core.dynamics.riser_drive` on for the hold time, turning at the
-   estimated rate, in the predicted wind) for the longest hold plus ``SETTLE_STEPS`` steps;
-   from there down the canopy drifts: impact = position + the drift integral
+   equations: from the navigation estimate (filtered position, GPS velocity, heading) the
+   candidates are integrated by :func:`agas_sim.core.dynamics.rk4_step` with a coarse step
+   ``step_s`` (riser drive :func:`~agas_sim.core.dynamics.riser_drive` of the valves vented
+   for the hold time,
+   their contraction following the actuators' first-order lags (vent 1.5 s, re-pressurise
+   0.8 s: :mod:`agas_sim.core.pma`'s nominal time constants, from every riser pressurised),
+   turning at the estimated rate, in the predicted wind) each for its hold plus
+   ``SETTLE_STEPS`` steps;
+   from there down the canopy drifts: impact = position + the apparent-mass lag (eqs 7-8,
+   time constant tau_h of :func:`~agas_guidance.wind_estimation.lag_time_s`: the
+   air-relative velocity left decays, tau_h (V_G,h - w(z)), and the canopy lags the wind's
+   change on the way down, tau_h (w(z) - w(0))) + the drift integral
    D(z) = int_0^z w_pred(z') / w_d(z') dz' (steady descent rate w_d of eq. 10,
    :func:`~agas_sim.core.dynamics.steady_descent_rate`), a trapezoid over ``DRIFT_LEVELS``
-   levels. The actuators' lags (0.8-1.5 s) are left out of the prediction [simplification].
+   levels.
+   The start position: with ``navigation: raw`` the law keeps its own constant-velocity
+   Kalman filter over the fixes (:class:`~agas_guidance.navigation.Navigator` ``kalman``),
+   so the raw fixes' jitter does not reach the prediction (with ``kalman`` it uses the
+   scenario's filter); the SA error, correlated over ~100 s, stays.
 5. **Filter.** Raw fixes jump by metres from epoch to epoch, and so does every prediction
    made from them. The neutral prediction is therefore filtered: prior = the impact the
    action chosen last was predicted to give, measurement = the new neutral prediction, gain
    ``IMPACT_GAIN``; the candidates keep their predicted shifts from neutral.
-6. **Choice.** cost_k = |predicted impact_k - target| + ``input_price_m`` x (new vents of k);
+6. **Choice.** cost_k = expected miss_k + ``input_price_m`` x (new vents of k), the expected
+   miss sqrt(|predicted impact_k - target|^2 + (``UNCERTAINTY_WEIGHT`` sigma_D)^2) with
+   sigma_D the prior spread of the drift still to come (forecast error sigma_f, correlation
+   length L, descent z / w_d: sigma_D^2 ~ sigma_f^2 2 L z / w_d^2): high up, where the wind
+   below is unknown, a predicted gain is worth less than near the ground, and the gas is kept
+   for the last few hundred metres (the Rician mean of a miss with an uncertain offset grows
+   like this);
    a candidate needing more new vents than the gas left (the budget minus the inputs this law
    has used, and what the actuators report) is excluded (hard limit). The cheapest is
-   commanded and held for its hold time; neutral (cost = predicted miss) wins when no action
+   commanded and held for its hold time; neutral (cost = expected miss) wins when no action
    gains more than its price, so the law commands nothing then.
 
 Without a valid fix the vented risers stay vented (hold), as with bang-bang.
@@ -43,22 +60,29 @@ import numpy as np
 from agas_sim.core.altitude_tables import AltitudeTable
 from agas_sim.core.dynamics import (PlantParams, PlantState, riser_drive, rk4_step,
                                     steady_descent_rate)
+from agas_sim.core.pma import PRESSURISE_TIME_CONSTANT_S, VENT_TIME_CONSTANT_S
 
 from .navigation import (INITIAL_YAW_RATE_SIGMA_RAD_S, YAW_ACCEL_SIGMA_RAD_S2, BatchKalman,
                          Navigator, _cv_matrices, _wrap)
-from .wind_estimation import WindEstimator, WindEstimatorParams, _take
+from .wind_estimation import WindEstimator, WindEstimatorParams, _take, lag_time_s
 
 #: Candidate riser sets: none, A, B, C, D, AB, BC, CD, DA.
 RISER_SETS = np.array([[0, 0, 0, 0],
                        [1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1],
                        [1, 1, 0, 0], [0, 1, 1, 0], [0, 0, 1, 1], [1, 0, 0, 1]], dtype=bool)
-#: Coarse prediction steps after the longest hold (the drive and the apparent mass settle).
-SETTLE_STEPS = 1
+#: Coarse prediction steps after the longest hold (the re-pressurised riser, time constant
+#: 0.8 s, settles; 1 step would leave 29 % of the drive out of the prediction).
+SETTLE_STEPS = 3
 #: Gain of the predicted-impact filter (step 5) [chosen: 0.3 takes the perfect-wind CEP from
 #: 27 to 18 m; 0.6 gives 22 m].
 IMPACT_GAIN = 0.3
 #: Altitude levels of the drift integral.
 DRIFT_LEVELS = 41
+#: Weight of the drift uncertainty in the expected miss (step 6) [chosen on 300 drops each of
+#: the paper study, fast turns and the harder config: 0.1 / 0.2 give CEP 54.8 / 57.8 m,
+#: 109 / 98 m, 88 / 82 m; 0 (before the lags were in the prediction) 53 / 154 / 95 m; 0.5
+#: 62 / 106 / 94 m: a few metres on the paper study for a lot on the others].
+UNCERTAINTY_WEIGHT = 0.2
 
 
 @dataclass(frozen=True)
@@ -96,21 +120,24 @@ class PipParams:
 
 class _GridWind:
     """Predicted wind of the candidate columns from a per-drop uniform altitude grid: the
-    ``at_columns`` interface :func:`~agas_sim.core.dynamics.rk4_step` asks a wind table for."""
+    ``at_columns`` interface :func:`~agas_sim.core.dynamics.rk4_step` asks a wind table for.
+    Columns are candidate-major (column c is drop c mod n); a call with fewer altitudes than
+    columns is for the first ones."""
 
     def __init__(self, grid_wind: np.ndarray, spacing_m: np.ndarray, k: int):
         n, g, _ = grid_wind.shape
         self.flat = grid_wind.reshape(n * g, 2)
-        self.base = np.repeat(np.arange(n) * g, k)
-        self.spacing = np.repeat(spacing_m, k)
+        self.base = np.tile(np.arange(n) * g, k)
+        self.spacing = np.tile(spacing_m, k)
         self.last = g - 1
 
     def at_columns(self, z: np.ndarray) -> np.ndarray:
-        u = np.clip(z / self.spacing, 0.0, self.last)
+        m = z.shape[0]
+        u = np.clip(z / self.spacing[:m], 0.0, self.last)
         j = np.minimum(u.astype(int), self.last - 1)
         f = (u - j)[:, None]
-        lo = self.flat[self.base + j]
-        return (lo + f * (self.flat[self.base + j + 1] - lo)).T
+        lo = self.flat[self.base[:m] + j]
+        return (lo + f * (self.flat[self.base[:m] + j + 1] - lo)).T
 
 
 def drift_grid(estimator: WindEstimator, plant: PlantParams, altitude_m: np.ndarray,
@@ -119,7 +146,7 @@ def drift_grid(estimator: WindEstimator, plant: PlantParams, altitude_m: np.ndar
     spacing (n,) m, and the drift integral D (n, G, 2), m (module docstring, step 4)."""
     spacing = np.maximum(altitude_m, 1.0) / (levels - 1)
     z = spacing[:, None] * np.arange(levels)                      # (n, G)
-    wind = np.stack([estimator.predicted(z[:, j]) for j in range(levels)], axis=1)
+    wind = estimator.predicted_grid(z)                            # (n, G, 2)
     rate = steady_descent_rate(plant, z.T).T                      # (n, G)
     per_m = wind / rate[..., None]
     steps = 0.5 * (per_m[:, 1:] + per_m[:, :-1]) * spacing[:, None, None]
@@ -135,30 +162,54 @@ def predict_impacts(plant: PlantParams, state: PlantState, turn_rate: np.ndarray
     n, k = plant.n, len(holds)
     wind, spacing, drift = drift_grid(estimator, plant, state.pos[:, 2])
     grid = _GridWind(wind, spacing, k)
-    cols = np.repeat(np.arange(n), k)
+    # candidate-major columns, longest first: a candidate is integrated until its hold and
+    # the settling steps are over, so the columns still integrating are a prefix (views)
+    order = np.argsort(-holds, kind='stable')
+    holds, risers = holds[order], risers[order]
+    cols = np.tile(np.arange(n), k)
     params = _take(plant, cols)
     params = PlantParams(*(turn_rate[cols] if f == 'turn_rate_rad_s' else getattr(params, f)
                            for f in PlantParams.__dataclass_fields__))
-    vented = np.tile(risers, (n, 1))                                  # (m, 4)
-    drive = riser_drive(vented, (~vented).astype(float), params.dual_input_factor).T  # (2, m)
-    hold = np.tile(holds, n)
-    s = PlantState(pos=state.pos[cols], vel=state.vel[cols], yaw=state.yaw[cols])
-    steps = int(round(max(holds) / step_s)) + SETTLE_STEPS
-    for i in range(steps):
-        on = (i + 1) * step_s <= hold + 1e-9
-        d = np.where(on, drive, 0.0)
-        nxt = rk4_step(params, s, 0.0, step_s, grid, np.stack([d, d, d]))
-        up = s.pos[:, 2] > 0.0
-        s = PlantState(pos=np.where(up[:, None], nxt.pos, s.pos),
-                       vel=np.where(up[:, None], nxt.vel, s.vel), yaw=nxt.yaw)
-    z = np.maximum(s.pos[:, 2], 0.0)
+    vented = np.repeat(risers, n, axis=0)                             # (m, 4)
+    hold = np.repeat(holds, n)
+    c_hold = np.where(vented, np.exp(-hold / VENT_TIME_CONSTANT_S)[:, None], 1.0)
+    pos, vel, yaw = state.pos[cols], state.vel[cols], state.yaw[cols]
+    ends = np.rint(holds / step_s).astype(int) + SETTLE_STEPS         # steps of each candidate
+    stages = np.array([0.0, 0.5, 1.0]) * step_s
+    for i in range(int(ends[0])):
+        m = n * int(np.count_nonzero(ends > i))
+        sub = PlantParams(*(getattr(params, f)[:m] for f in PlantParams.__dataclass_fields__))
+        t = (i * step_s + stages)[:, None]                            # (3, 1)
+        # the valves' first-order lag (pma): vent from pressurised, re-pressurise at the end
+        c = np.where(t[..., None] <= hold[:m, None],
+                     np.where(vented[:m], np.exp(-t / VENT_TIME_CONSTANT_S)[..., None], 1.0),
+                     1.0 + (c_hold[:m] - 1.0) * np.exp(
+                         -np.maximum(t - hold[:m], 0.0) / PRESSURISE_TIME_CONSTANT_S)[..., None])
+        d = riser_drive(vented[:m], c, sub.dual_input_factor).transpose(0, 2, 1)  # (3, 2, m)
+        nxt = rk4_step(sub, PlantState(pos=pos[:m], vel=vel[:m], yaw=yaw[:m]), 0.0, step_s,
+                       grid, d)
+        up = pos[:m, 2] > 0.0
+        pos[:m] = np.where(up[:, None], nxt.pos, pos[:m])
+        vel[:m] = np.where(up[:, None], nxt.vel, vel[:m])
+        yaw[:m] = nxt.yaw
+    z = np.maximum(pos[:, 2], 0.0)
     u = np.clip(z / grid.spacing, 0.0, grid.last)
     j = np.minimum(u.astype(int), grid.last - 1)
     f = (u - j)[:, None]
     flat = drift.reshape(-1, 2)
     lo = flat[grid.base + j]
     below = lo + f * (flat[grid.base + j + 1] - lo)
-    return (s.pos[:, :2] + below).reshape(n, k, 2)
+    # apparent-mass lag (eqs 7-8, time constant tau_h): the air-relative velocity left decays,
+    # carrying the canopy a further tau_h (V_G,h - w(z)), and on the way down the canopy lags
+    # the wind's change by tau_h dw/dt, which adds up to tau_h (w(z) - w(0))
+    tau, tau0 = lag_time_s(params, z), lag_time_s(params, np.zeros_like(z))
+    w_z, w_0 = grid.at_columns(z).T, grid.flat[grid.base]
+    coast = (tau[:, None] * (vel[:, :2] - w_z)
+             + (0.5 * (tau + tau0))[:, None] * (w_z - w_0))
+    impact = (pos[:, :2] + below + coast).reshape(k, n, 2).transpose(1, 0, 2)
+    out = np.empty_like(impact)
+    out[:, order] = impact
+    return out
 
 
 class PipGuidance:
@@ -213,6 +264,8 @@ class PipGuidance:
         self.planned_en = np.full((n, 2), np.nan)
         self.gps_valid = np.zeros(n, bool)
         self.decisions = 0                          #: candidate predictions made (drops)
+        # the law's own position filter when the scenario navigates on raw fixes (step 4)
+        self._filter = Navigator('kalman', n, dt) if navigator.mode == 'raw' else None
 
     @property
     def turn_rate_rad_s(self) -> np.ndarray:
@@ -242,6 +295,9 @@ class PipGuidance:
         fix_sigma, vel_sigma, yaw_sigma = sigmas
         self.nav.update(fix_enu, fix_ok, velocity_enu, yaw_meas, *sigmas)
         est = self.nav.position
+        if self._filter is not None:
+            self._filter.update(fix_enu, fix_ok, velocity_enu, yaw_meas, *sigmas)
+            est = np.where(np.isfinite(self._filter.position), self._filter.position, est)
         alt = np.where(np.isfinite(est[:, 2]), est[:, 2], self.release_altitude_m)
         self.planned_en = self.plan.at(alt)
         self._track_yaw(yaw_meas, yaw_sigma)
@@ -271,7 +327,10 @@ class PipGuidance:
         new = (self._risers[None] & ~vented[rows, None, :]).sum(axis=2)       # (m, K)
         gas = self.params.gas_budget_inputs - self.inputs_used[rows]
         gas = np.where(remaining[rows] >= 0, np.minimum(gas, remaining[rows]), gas)
-        cost = np.where(new <= gas[:, None], miss + self.params.input_price_m * new, np.inf)
+        spread = UNCERTAINTY_WEIGHT * self._drift_sigma(rows, alt[rows])
+        expected = np.sqrt(miss ** 2 + spread[:, None] ** 2)
+        price = self.params.input_price_m * new
+        cost = np.where(new <= gas[:, None], expected + price, np.inf)
         best = np.argmin(cost, axis=1)
         self.predicted_impact_en[rows] = impacts[:, 0]
         self.error_m[rows] = miss[:, 0]
@@ -280,6 +339,15 @@ class PipGuidance:
         self.inputs_used[rows] += new[np.arange(rows.size), best]
         self._expected[rows] = impacts[np.arange(rows.size), best]
         return self._risers[best]
+
+    def _drift_sigma(self, rows, altitude_m) -> np.ndarray:
+        """Prior spread (m,) m of the drift still to come, per component: a forecast error
+        of sigma_f with correlation length L along altitude, integrated over the descent
+        z / w_d, has variance ~ sigma_f^2 2 L z / w_d^2 (z >> L) (step 6)."""
+        wind = self.wind.params
+        z = np.maximum(altitude_m, 0.0)
+        rate = steady_descent_rate(_take(self.plant, rows), z)
+        return wind.forecast_sigma_mps * np.sqrt(2.0 * wind.correlation_length_m * z) / rate
 
     def _smooth(self, rows, impacts) -> np.ndarray:
         """Filter the neutral prediction: prior = the impact the last chosen action was
@@ -300,9 +368,6 @@ class _TakeEstimator:
     def __init__(self, estimator: WindEstimator, rows: np.ndarray):
         self._e = estimator
         self._rows = rows
-        self._forecast = estimator.forecast.take(rows)
 
-    def predicted(self, altitude_m: np.ndarray) -> np.ndarray:
-        e = self._e
-        rho = e.correlation(altitude_m, self._rows)
-        return self._forecast.at(altitude_m) + rho[:, None] * e.ref_error[self._rows]
+    def predicted_grid(self, altitude_m: np.ndarray) -> np.ndarray:
+        return self._e.predicted_grid(altitude_m, self._rows)
