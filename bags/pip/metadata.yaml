@@ -4,15 +4,15 @@ rosbag2_bagfile_information:
   custom_data:
     agas.lost_messages: '{}'
   duration:
-    nanoseconds: 211850000000
+    nanoseconds: 211900000000
   files:
   - duration:
-      nanoseconds: 211850000000
-    message_count: 3717
+      nanoseconds: 211900000000
+    message_count: 3741
     path: pip.mcap
     starting_time:
       nanoseconds_since_epoch: 0
-  message_count: 3717
+  message_count: 3741
   relative_file_paths:
   - pip.mcap
   ros_distro: rosbags
@@ -20,7 +20,7 @@ rosbag2_bagfile_information:
     nanoseconds_since_epoch: 0
   storage_identifier: mcap
   topics_with_message_count:
-  - message_count: 60
+  - message_count: 81
     topic_metadata:
       name: /parameter_events
       offered_qos_profiles:
@@ -121,29 +121,6 @@ rosbag2_bagfile_information:
         RIHS01_d5f8873a2f0146498f812d7885c7327ce27e463d36811d8792f35ee38c0d6c38
   - message_count: 4
     topic_metadata:
-      name: /pma_node/transition_event
-      offered_qos_profiles:
-      - avoid_ros_namespace_conventions: false
-        deadline:
-          nsec: 854775807
-          sec: 9223372036
-        depth: 0
-        durability: volatile
-        history: unknown
-        lifespan:
-          nsec: 854775807
-          sec: 9223372036
-        liveliness: automatic
-        liveliness_lease_duration:
-          nsec: 854775807
-          sec: 9223372036
-        reliability: reliable
-      serialization_format: cdr
-      type: lifecycle_msgs/msg/TransitionEvent
-      type_description_hash: 
-        RIHS01_d5f8873a2f0146498f812d7885c7327ce27e463d36811d8792f35ee38c0d6c38
-  - message_count: 4
-    topic_metadata:
       name: /dynamics_node/transition_event
       offered_qos_profiles:
       - avoid_ros_namespace_conventions: false
@@ -188,6 +165,75 @@ rosbag2_bagfile_information:
       type: lifecycle_msgs/msg/TransitionEvent
       type_description_hash: 
         RIHS01_d5f8873a2f0146498f812d7885c7327ce27e463d36811d8792f35ee38c0d6c38
+  - message_count: 4
+    topic_metadata:
+      name: /guidance_node/transition_event
+      offered_qos_profiles:
+      - avoid_ros_namespace_conventions: false
+        deadline:
+          nsec: 854775807
+          sec: 9223372036
+        depth: 0
+        durability: volatile
+        history: unknown
+        lifespan:
+          nsec: 854775807
+          sec: 9223372036
+        liveliness: automatic
+        liveliness_lease_duration:
+          nsec: 854775807
+          sec: 9223372036
+        reliability: reliable
+      serialization_format: cdr
+      type: lifecycle_msgs/msg/TransitionEvent
+      type_description_hash: 
+        RIHS01_d5f8873a2f0146498f812d7885c7327ce27e463d36811d8792f35ee38c0d6c38
+  - message_count: 4
+    topic_metadata:
+      name: /pma_node/transition_event
+      offered_qos_profiles:
+      - avoid_ros_namespace_conventions: false
+        deadline:
+          nsec: 854775807
+          sec: 9223372036
+        depth: 0
+        durability: volatile
+        history: unknown
+        lifespan:
+          nsec: 854775807
+          sec: 9223372036
+        liveliness: automatic
+        liveliness_lease_duration:
+          nsec: 854775807
+          sec: 9223372036
+        reliability: reliable
+      serialization_format: cdr
+      type: lifecycle_msgs/msg/TransitionEvent
+      type_description_hash: 
+        RIHS01_d5f8873a2f0146498f812d7885c7327ce27e463d36811d8792f35ee38c0d6c38
+  - message_count: 212
+    topic_metadata:
+      name: /viz/scene
+      offered_qos_profiles:
+      - avoid_ros_namespace_conventions: false
+        deadline:
+          nsec: 854775807
+          sec: 9223372036
+        depth: 0
+        durability: volatile
+        history: unknown
+        lifespan:
+          nsec: 854775807
+          sec: 9223372036
+        liveliness: automatic
+        liveliness_lease_duration:
+          nsec: 854775807
+          sec: 9223372036
+        reliability: reliable
+      serialization_format: cdr
+      type: visualization_msgs/msg/MarkerArray
+      type_description_hash: 
+        RIHS01_86cb8800b6fb05b5eff1abd7a56f62a5641d3ae9a1c29e78e67e704f1d067dcf
   - message_count: 429
     topic_metadata:
       name: /clock
@@ -213,6 +259,29 @@ rosbag2_bagfile_information:
         RIHS01_692f7a66e93a3c83e71765d033b60349ba68023a8c689a79e48078bcb5c58564
   - message_count: 212
     topic_metadata:
+      name: /compass/heading
+      offered_qos_profiles:
+      - avoid_ros_namespace_conventions: false
+        deadline:
+          nsec: 854775807
+          sec: 9223372036
+        depth: 0
+        durability: volatile
+        history: unknown
+        lifespan:
+          nsec: 854775807
+          sec: 9223372036
+        liveliness: automatic
+        liveliness_lease_duration:
+          nsec: 854775807
+          sec: 9223372036
+        reliability: reliable
+      serialization_format: cdr
+      type: sensor_msgs/msg/Imu
+      type_description_hash: 
+        RIHS01_7d9a00ff131080897a5ec7e26e315954b8eae3353c3f995c55faf71574000b5b
+  - message_count: 212
+    topic_metadata:
       name: /gps/fix
       offered_qos_profiles:
       - avoid_ros_namespace_conventions: false
@@ -234,29 +303,6 @@ rosbag2_bagfile_information:
       type: sensor_msgs/msg/NavSatFix
       type_description_hash: 
         RIHS01_62223ab3fe210a15976021da7afddc9e200dc9ec75231c1b6a557fc598a65404
-  - message_count: 212
-    topic_metadata:
-      name: /gps/vel
-      offered_qos_profiles:
-      - avoid_ros_namespace_conventions: false
-        deadline:
-          nsec: 854775807
-          sec: 9223372036
-        depth: 0
-        durability: volatile
-        history: unknown
-        lifespan:
-          nsec: 854775807
-          sec: 9223372036
-        liveliness: automatic
-        liveliness_lease_duration:
-          nsec: 854775807
-          sec: 9223372036
-        reliability: reliable
-      serialization_format: cdr
-      type: geometry_msgs/msg/TwistWithCovarianceStamped
-      type_description_hash: 
-        RIHS01_77b67434531e6529b7a0091357b186b6ebdb17fd9ffd3e0c7ce9d3fb11a44563
   - message_count: 424
     topic_metadata:
       name: /pma/state
@@ -374,7 +420,7 @@ rosbag2_bagfile_information:
         RIHS01_d4829622288cbb443886e7ea94ea5671a3b1be6bab4ad04224432a65f7d7887a
   - message_count: 212
     topic_metadata:
-      name: /compass/heading
+      name: /gps/vel
       offered_qos_profiles:
       - avoid_ros_namespace_conventions: false
         deadline:
@@ -392,9 +438,9 @@ rosbag2_bagfile_information:
           sec: 9223372036
         reliability: reliable
       serialization_format: cdr
-      type: sensor_msgs/msg/Imu
+      type: geometry_msgs/msg/TwistWithCovarianceStamped
       type_description_hash: 
-        RIHS01_7d9a00ff131080897a5ec7e26e315954b8eae3353c3f995c55faf71574000b5b
+        RIHS01_77b67434531e6529b7a0091357b186b6ebdb17fd9ffd3e0c7ce9d3fb11a44563
   - message_count: 1
     topic_metadata:
       name: /guidance/plan
@@ -487,29 +533,6 @@ rosbag2_bagfile_information:
       type: geometry_msgs/msg/TwistWithCovarianceStamped
       type_description_hash: 
         RIHS01_77b67434531e6529b7a0091357b186b6ebdb17fd9ffd3e0c7ce9d3fb11a44563
-  - message_count: 1
-    topic_metadata:
-      name: /guidance_node/transition_event
-      offered_qos_profiles:
-      - avoid_ros_namespace_conventions: false
-        deadline:
-          nsec: 854775807
-          sec: 9223372036
-        depth: 0
-        durability: volatile
-        history: unknown
-        lifespan:
-          nsec: 854775807
-          sec: 9223372036
-        liveliness: automatic
-        liveliness_lease_duration:
-          nsec: 854775807
-          sec: 9223372036
-        reliability: reliable
-      serialization_format: cdr
-      type: lifecycle_msgs/msg/TransitionEvent
-      type_description_hash: 
-        RIHS01_d5f8873a2f0146498f812d7885c7327ce27e463d36811d8792f35ee38c0d6c38
   - message_count: 212
     topic_metadata:
       name: /pma/command
@@ -533,27 +556,4 @@ rosbag2_bagfile_information:
       type: agas_interfaces/msg/ActuatorCommand
       type_description_hash: 
         RIHS01_4760e6c9e151f22537e265510df756b162e1f5914e046180dc89fa6a6c352c1a
-  - message_count: 212
-    topic_metadata:
-      name: /viz/scene
-      offered_qos_profiles:
-      - avoid_ros_namespace_conventions: false
-        deadline:
-          nsec: 854775807
-          sec: 9223372036
-        depth: 0
-        durability: volatile
-        history: unknown
-        lifespan:
-          nsec: 854775807
-          sec: 9223372036
-        liveliness: automatic
-        liveliness_lease_duration:
-          nsec: 854775807
-          sec: 9223372036
-        reliability: reliable
-      serialization_format: cdr
-      type: visualization_msgs/msg/MarkerArray
-      type_description_hash: 
-        RIHS01_86cb8800b6fb05b5eff1abd7a56f62a5641d3ae9a1c29e78e67e704f1d067dcf
   version: 9
