@@ -143,8 +143,18 @@ def test_with_subnet_cyclone_sees_and_decodes_every_topic_of_a_drop(tmp_path):
     exe = shutil.which('agas')
     if exe is None:
         pytest.skip('agas is not on PATH (run inside ros_ws/scripts/env.sh)')
+    import yaml
     domain = os.environ['ROS_DOMAIN_ID']
     cenv = {k: v for k, v in os.environ.items() if k != 'CYCLONEDDS_URI'}
+    # The drop paced at 20x real time (about 11 s): unpaced it is down in ~3 s, and under
+    # load Cyclone's discovery of a ROS writer can take longer than that (seen once: a topic
+    # with no message at all).
+    from ament_index_python.packages import get_package_share_directory
+    shipped = Path(get_package_share_directory('agas_bringup')) / 'config'
+    params = yaml.safe_load((shipped / 'default_drop.params.yaml').read_text())
+    params['dynamics_node']['ros__parameters']['real_time_factor'] = 20.0
+    paced = tmp_path / 'paced.params.yaml'
+    paced.write_text(yaml.safe_dump(params))
     listener = subprocess.Popen([sys.executable, str(HERE / 'cyclone_listener.py'), domain,
                                  '120', str(drop_types(tmp_path / 'types.json'))], env=cenv,
                                 stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
@@ -152,7 +162,7 @@ def test_with_subnet_cyclone_sees_and_decodes_every_topic_of_a_drop(tmp_path):
     try:
         assert listener.stdout.readline().strip() == 'listening', listener.stderr.read()
         launch = subprocess.Popen([exe, 'launch', 'agas_bringup', 'drop.launch.yaml',
-                                   '--log-dir', str(tmp_path / 'logs')],
+                                   f'drop_params:={paced}', '--log-dir', str(tmp_path / 'logs')],
                                   env=dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='SUBNET'),
                                   stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         out, err = listener.communicate(timeout=150)
