@@ -28,6 +28,8 @@
     <!-- pip-only: no rosdep key; pip install them (versions: requirements.lock,
          docs/ros2_setup.md) -->
     <agas_pip_depend>pymap3d</agas_pip_depend>
+    <!-- the compiled plant kernels; the pinned release (Debian's python3-numba lags) -->
+    <agas_pip_depend>numba</agas_pip_depend>
     <build_type>ament_python</build_type>
   </export>
 </package>

@@ -15,7 +15,7 @@ fi
 pip=("$venv/bin/python" -m pip install --quiet --disable-pip-version-check)
 # The pure stack only (no ros-jazzy-*), at the lock's versions.
 "${pip[@]}" -c "$root/requirements.lock" setuptools numpy scipy pydantic pyyaml matplotlib \
-  filterpy pymap3d tqdm
+  filterpy pymap3d tqdm numba
 # Each package from a copy (setuptools builds in the source folder: keep the tree clean).
 src="$(mktemp -d)"
 for pkg in agas_sim agas_guidance sas_optimizer ros_ws/src/agas_tools; do

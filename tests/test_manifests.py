@@ -22,7 +22,8 @@ ROSDEP = {'numpy': 'python3-numpy', 'scipy': 'python3-scipy', 'yaml': 'python3-y
 #: Python import -> pip requirement, for libraries rosdep has no key for.
 PIP_ONLY = {'filterpy': 'filterpy', 'pymap3d': 'pymap3d', 'rosbags': 'rosbags',
             'tqdm': 'tqdm', 'foxglove': 'foxglove-sdk', 'backports': 'backports.zstd',
-            'dask': 'dask', 'distributed': 'distributed', 'pyarrow': 'pyarrow'}
+            'dask': 'dask', 'distributed': 'distributed', 'pyarrow': 'pyarrow',
+            'numba': 'numba'}
 #: Imports that need no declaration: the zstd module of Python >= 3.14 (backports.zstd
 #: before it).
 NOT_DEPENDENCIES = {'compression'}

@@ -76,7 +76,7 @@ class DaskBackend:
     """A ``distributed.Client`` on a new ``LocalCluster`` or an existing scheduler, for the
     duration of a ``with`` block."""
 
-    main_share = False
+    main_share = None
 
     def __init__(self, scheduler: str):
         self.scheduler = scheduler

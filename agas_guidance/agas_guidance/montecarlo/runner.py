@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import multiprocessing
 import signal
+import threading
 import time
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
@@ -17,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .. import montecarlo_pool
 from ..batch_engine import run_drops
 from .config import MonteCarloConfig
 from .drops import FAULT_KINDS, VALUE_COLUMNS, sample_drops
@@ -82,23 +84,24 @@ def _worker_chunk(config: MonteCarloConfig, indices: Sequence[int], chunk: int) 
 
 
 #: Share of the drops the main process flies itself when every process gets one chunk, in
-#: units of a pool process's share: the pool processes start about a second late (a fresh
-#: interpreter importing numpy, scipy and the engine), a quarter of the time of the paper
-#: study's 600 drops in one process (600 drops on two: 400 here, 200 in the pool).
+#: units of a pool process's share: 1 when the pool's fork server is ready (its processes
+#: start at once), else :data:`MAIN_SHARE` (they start about a second late, while the
+#: server imports the engine: half the time of the paper study's 600 drops in one process;
+#: 600 drops on two processes: 400 here, 200 in the pool).
 MAIN_SHARE = 2.0
 
 
 def chunks_of(runs: int, workers: int, chunk_size: int | None = None,
-              main_share: bool = True) -> list[range]:
+              main_share: float | None = MAIN_SHARE) -> list[range]:
     """Index ranges flown together, ``chunk_size`` drops each. Default: with one worker,
     chunks of at most :data:`MAX_CHUNK`; with more, one chunk per process if that keeps
-    them within :data:`MAX_CHUNK` (the first, flown by the main process, :data:`MAIN_SHARE`
-    times the others; equal ones without ``main_share``), else equal chunks of at most
-    :data:`MAX_CHUNK`, a multiple of ``workers`` of them."""
+    them within :data:`MAX_CHUNK` (the first, flown by the main process, ``main_share``
+    times the others), else, or with ``main_share`` None, equal chunks of
+    at most :data:`MAX_CHUNK`, a multiple of ``workers`` of them."""
     if chunk_size is None:
         count = -(-runs // MAX_CHUNK)
-        if workers > 1 and count <= workers and main_share:
-            first = min(runs, MAX_CHUNK, round(runs * MAIN_SHARE / (workers - 1 + MAIN_SHARE)))
+        if workers > 1 and count <= workers and main_share is not None:
+            first = min(runs, MAX_CHUNK, round(runs * main_share / (workers - 1 + main_share)))
             rest = np.array_split(np.arange(first, runs), workers - 1)
             return [range(0, first)] + [range(int(r[0]), int(r[-1]) + 1) for r in rest
                                         if r.size]
@@ -110,7 +113,7 @@ def chunks_of(runs: int, workers: int, chunk_size: int | None = None,
 
 
 def _parts_of(indices: np.ndarray, workers: int, chunk_size: int | None,
-              main_share: bool) -> list[np.ndarray]:
+              main_share: float | None) -> list[np.ndarray]:
     """:func:`chunks_of` over the drops still to fly (``indices``, sorted), each chunk split
     where the indices jump, so that every chunk is a contiguous range of drops."""
     parts = []
@@ -143,7 +146,8 @@ def run_montecarlo(config: MonteCarloConfig, workers: int = 1, chunk_size: int |
     ----------
     workers : int
         Without ``scheduler``: processes flying chunks at once, this one and ``workers - 1``
-        processes of a pool started with the 'spawn' method. This process flies the first
+        processes of a local pool (:mod:`agas_guidance.montecarlo_pool`). This process
+        flies the first
         chunk, then any chunk no pool process has started yet. Ignored with a scheduler.
     chunk_size : int, optional
         Drops per chunk (default: :func:`chunks_of`). The results do not depend on it, nor
@@ -206,12 +210,12 @@ def _merge(config: MonteCarloConfig, outputs: list[dict], wall_s: float,
 
 
 class PoolBackend:
-    """This process and ``workers - 1`` processes of a local pool ('spawn')."""
-
-    main_share = True
+    """This process and ``workers - 1`` processes of a local pool, forked by a server process
+    with the engine loaded (:mod:`agas_guidance.montecarlo_pool`)."""
 
     def __init__(self, workers: int):
         self.workers = workers
+        self.main_share = 1.0 if montecarlo_pool.server_ready() else MAIN_SHARE
 
     def __enter__(self):
         return self
@@ -231,8 +235,10 @@ class PoolBackend:
 
 def _fly_shared(config, parts, workers, report) -> Iterator[tuple[int, dict]]:
     """Chunk 0 here, the others in a pool of ``workers - 1`` processes; chunks the pool has
-    not started when this process is free are cancelled there and flown here."""
-    ctx = multiprocessing.get_context('spawn')
+    not started when this process is free are cancelled there and flown here. The chunks are
+    handed to the pool from a thread: starting a pool process waits for the fork server, which
+    this process does not, it flies chunk 0 meanwhile."""
+    ctx = montecarlo_pool.pool_context()
     queue = ctx.SimpleQueue()
 
     def drain() -> None:
@@ -248,10 +254,24 @@ def _fly_shared(config, parts, workers, report) -> Iterator[tuple[int, dict]]:
     before = set(multiprocessing.active_children())
     pool = ProcessPoolExecutor(max_workers=workers - 1, mp_context=ctx,
                                initializer=_init_worker, initargs=(queue,))
+    futures: dict = {}
+    failed: list = []
+
+    def hand_out() -> None:
+        try:
+            for c in range(1, len(parts)):
+                futures[c] = pool.submit(_worker_chunk, config, parts[c], c)
+            montecarlo_pool.mark_ready()
+        except BaseException as exc:            # re-raised in this process's thread below
+            failed.append(exc)
+
+    submitter = threading.Thread(target=hand_out, name='agas-pool-submit', daemon=True)
     try:
-        futures = {c: pool.submit(_worker_chunk, config, parts[c], c)
-                   for c in range(1, len(parts))}
+        submitter.start()
         yield 0, fly_here(0)
+        submitter.join()
+        if failed:
+            raise failed[0]
         for c, f in futures.items():
             if f.cancel():                                  # not started: fly it here
                 yield c, fly_here(c)
@@ -264,6 +284,7 @@ def _fly_shared(config, parts, workers, report) -> Iterator[tuple[int, dict]]:
     except BaseException:
         # Interrupted (SIGINT) or failed: stop the pool processes now rather than wait for
         # the chunks they are flying; whatever was handed out before is kept by the caller.
+        submitter.join()
         for proc in set(multiprocessing.active_children()) - before:
             proc.terminate()
         raise

@@ -10,9 +10,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
-#: Tables of up to this many segments are searched by a scan, longer ones by bisection (faster
-#: from about a hundred segments on).
-_SCAN_MAX_SEGMENTS = 128
+from . import kernels
+
 
 
 class AltitudeTable:
@@ -69,52 +68,9 @@ class AltitudeTable:
         alt = self.altitude
         n, k = alt.shape
         self._m = segments.shape[0] // 2
-        self._segments = segments
-        self._offset = np.arange(n) * (k - 1)               # first segment of each row
-        self._row_start = np.arange(n) * k                  # first altitude of each row
+        self._segments = np.ascontiguousarray(segments)
         self._bottom = alt[:, 0].copy()
-        self._hint = None           # (segments, starts, ends) of the last search
-
-    def _segment(self, zc: np.ndarray, rows: np.ndarray | None = None) -> np.ndarray:
-        """Flat index of the segment holding each clamped altitude ``zc``: for row i,
-        ``offset_i + j`` with j the number of segment ends below ``zc`` (the last segment
-        ends at the top, which ``zc`` never exceeds), i.e. the segment with start < zc <= end
-        (the first segment: zc <= end). Found by a scan of the short tables (wind profiles)
-        or by bisection of the long ones (planned trajectories, thousands of altitudes); both
-        give the same integers. Kept as the hint of the next call with the segments' (start,
-        end] (the first: (-inf, end]). ``rows``: search only these rows (``zc`` theirs) and
-        update their hint."""
-        every = rows is None
-        rows = np.arange(self.n) if every else rows
-        j = self._search(zc, rows)
-        flat = self.altitude.reshape(-1)
-        start = self._row_start[rows] + j
-        found = (j + self._offset[rows], np.where(j == 0, -np.inf, flat[start]),
-                 flat[start + 1])
-        if every:
-            self._hint = found
-        else:
-            for kept, new in zip(self._hint, found, strict=True):
-                kept[rows] = new
-        return self._hint[0]
-
-    def _search(self, zc: np.ndarray, rows: np.ndarray) -> np.ndarray:
-        """Segment j within each of the rows ``rows``: the number of segment ends below
-        their ``zc``."""
-        k = self.altitude.shape[1] - 1                      # segments (and ends) per row
-        if k <= _SCAN_MAX_SEGMENTS:
-            # ends increase along a row: the first end >= zc (there is one: zc <= top)
-            return np.argmax(self.altitude[rows, 1:] >= zc[:, None], axis=1)
-        flat = self.altitude.reshape(-1)
-        row_start = self._row_start[rows]
-        count = np.zeros(zc.shape[0], np.intp)
-        step = 1 << k.bit_length()
-        while step:
-            cand = count + step
-            probe = flat[row_start + np.minimum(cand, k)]               # end cand - 1
-            count = np.where((cand <= k) & (probe < zc), cand, count)
-            step >>= 1
-        return count
+        self._hint = np.full(n, -1, np.int64)   # each row's segment at the last call (-1: none)
 
     @property
     def n(self) -> int:
@@ -126,22 +82,17 @@ class AltitudeTable:
 
     def at_columns(self, z: np.ndarray) -> np.ndarray:
         """The values of :meth:`at` by component, (m, n)."""
-        zc = np.maximum(z, self._bottom)
-        hint = self._hint
-        if hint is None or hint[0].shape != z.shape:
-            zc = np.minimum(zc, self._top)
-            j = self._segment(zc)
-        else:
-            # A descending canopy stays in its segment for many steps: search only the rows
-            # that left the last call's segments (inside one, zc is below the top already).
-            inside = (hint[1] < zc) & (zc <= hint[2])
-            j = hint[0]
-            if not inside.all():
-                rows = np.flatnonzero(~inside)
-                zc[rows] = np.minimum(zc[rows], self._top[rows])
-                j = self._segment(zc[rows], rows)
-        seg = self._segments.take(j, axis=1)
-        return seg[:self._m] + seg[self._m:] * zc
+        z = np.ascontiguousarray(z, dtype=float)
+        if z.shape != (self.n,):
+            raise ValueError(f'altitudes of shape {z.shape} for a table of {self.n} rows')
+        out = np.empty((self._m, self.n))
+        kernels.lookup(*self.kernel_arrays(), z, out)
+        return out
+
+    def kernel_arrays(self) -> tuple:
+        """The table as the compiled look-up (:func:`agas_sim.core.kernels.segment_of`)
+        reads it: altitudes, bottoms, tops, segments and the per-row search hints."""
+        return self.altitude, self._bottom, self._top, self._segments, self._hint
 
     def take(self, rows) -> 'AltitudeTable':
         """The tables of the drops ``rows`` (index array or mask)."""
@@ -156,3 +107,4 @@ class AltitudeTable:
         segments = self._segments.reshape(2 * self._m, self.n, k - 1)[:, rows]
         t._set_segments(segments.reshape(2 * self._m, -1))
         return t
+

@@ -34,7 +34,7 @@ from functools import cached_property
 
 import numpy as np
 
-from . import atmosphere
+from . import atmosphere, kernels
 from .canopy import Canopy
 from .wind import WindTable
 
@@ -70,14 +70,12 @@ class PlantParams:
         return -(self.mass_kg * atmosphere.G0)
 
     @cached_property
-    def mass_kg2(self) -> np.ndarray:
-        """The payload mass twice, (2, n): the lateral and the axial rows of eqs 7-9."""
-        return np.stack([self.mass_kg, self.mass_kg])
-
-    @cached_property
-    def added_volumes_m3(self) -> np.ndarray:
-        """Lateral and axial added volumes, (2, n): alpha11 = alpha22, alpha33 over rho."""
-        return np.stack([self.lateral_added_volume_m3, self.axial_added_volume_m3])
+    def kernel_constants(self) -> np.ndarray:
+        """The per-drop constants of the compiled derivative, (6, n): C_D S / 2, m, the
+        lateral and axial added volumes, k_c, -m g."""
+        return np.stack([self.half_drag_area_m2, self.mass_kg, self.lateral_added_volume_m3,
+                         self.axial_added_volume_m3, self.control_force_ratio,
+                         self.minus_weight_n]).astype(float)
 
     @classmethod
     def from_canopy(cls, canopy: Canopy, payload_kg: float, turn_rate_rad_s: float,
@@ -166,23 +164,26 @@ def drive_to_enu(drive_body: np.ndarray, cos_yaw: np.ndarray, sin_yaw: np.ndarra
 def _derivative(params: PlantParams, y: np.ndarray, drive_enu: np.ndarray | None,
                 wind_en: np.ndarray) -> np.ndarray:
     """d/dt of the state y = [x, y, z, u, v, w] stored by component, (6, n): velocity and the
-    accelerations of :func:`accelerations`, written out on contiguous component rows (this
-    is the inner loop). ``drive_enu`` (2, n): riser drive in ENU (:func:`drive_to_enu`), None
-    for none; ``wind_en`` (2, n)."""
+    accelerations of :func:`accelerations` (:func:`agas_sim.core.kernels.derivative`).
+    ``drive_enu`` (2, n): riser drive in ENU (:func:`drive_to_enu`), None for none;
+    ``wind_en`` (2, n)."""
+    y = np.ascontiguousarray(y, dtype=float)
+    k = np.empty_like(y)
     rho = atmosphere.density_unchecked(y[2] + params.ground_altitude_m)
-    va = y[3:5] - wind_en                                   # eq. 5: V_A = V_G - V_W
-    vaz = y[5]
-    sq = va * va
-    speed = np.sqrt(sq[0] + sq[1] + vaz * vaz)
-    d_over_v = params.half_drag_area_m2 * rho * speed       # eq. 10: D / |V_A|
-    mass = params.mass_kg2 + rho * params.added_volumes_m3  # (m + alpha11, m + alpha33)
-    if drive_enu is None:                                   # eqs 7-8, 14-15
-        horizontal = (d_over_v * va) / -mass[0]
-    else:                                                   # + eq. 17 (reconstructed form)
-        fc = params.control_force_ratio * d_over_v * speed
-        horizontal = (fc * drive_enu - d_over_v * va) / mass[0]
-    vertical = (params.minus_weight_n - d_over_v * vaz) / mass[1]           # eqs 9, 11-13
-    return np.concatenate([y[3:], horizontal, vertical[None]])
+    kernels.derivative(params.kernel_constants, y, rho, np.ascontiguousarray(wind_en, float),
+                       _NO_DRIVE if drive_enu is None else np.ascontiguousarray(drive_enu),
+                       drive_enu is not None, k)
+    return k
+
+
+#: Stand-ins for the kernels' unused arguments: no drive, no gust, no wind given, no table.
+_NO_DRIVE = np.zeros((2, 1))
+_NO_DRIVES = np.zeros((3, 2, 1))
+_NO_WIND = np.zeros((2, 0))
+_NO_TABLE = (np.zeros((1, 2)), np.zeros(1), np.zeros(1), np.zeros((4, 1)),
+             np.zeros(1, np.int64))
+#: The troposphere's density exponent: rho = RHO0 * (1 - L h / T0) ** this.
+_DENSITY_EXPONENT = atmosphere.G0 / (atmosphere.R_AIR * atmosphere.LAPSE) - 1.0
 
 
 def rk4_step(params: PlantParams, state: PlantState, t: float, h: float, wind: WindTable,
@@ -192,27 +193,42 @@ def rk4_step(params: PlantParams, state: PlantState, t: float, h: float, wind: W
     ``drives`` (3, 2, n) is the body-frame drive (x, y rows) at ``t``, ``t + h/2`` and ``t + h``
     (the PMA state is a closed-form function of time, so sub-steps see the exact actuator
     response); None: no drive (every riser pressurised since the release). Yaw is integrated
-    exactly. The new position and velocity are views of one (6, n) array.
+    exactly. ``wind``: a :class:`WindTable` (or a table with gusts,
+    :class:`~agas_sim.core.turbulence.GustyWind`), looked up inside the compiled stages, or
+    anything with an ``at_columns(z)`` giving the wind (2, n) at heights z (n,). The stages
+    run in :func:`agas_sim.core.kernels.rk4_stage`; the density's power is taken by numpy
+    between them. The new position and velocity are views of one (6, n) array.
     """
-    r = params.turn_rate_rad_s
     y0 = np.concatenate([state.pos.T, state.vel.T])          # (6, n), by component
-    if drives is None:
-        yaw_end = state.yaw + r * h
-        enu = (None, None, None)
-    else:
-        yaws = state.yaw + r * np.array([[0.0], [0.5 * h], [h]])     # start, middle, end
-        yaw_end = yaws[2]
-        enu = drive_to_enu(drives, np.cos(yaws), np.sin(yaws))
-
-    def f(stage: int, y):
-        return _derivative(params, y, enu[stage], wind.at_columns(y[2]))
-
-    k1 = f(0, y0)
-    k2 = f(1, y0 + (0.5 * h) * k1)
-    k3 = f(1, y0 + (0.5 * h) * k2)
-    k4 = f(2, y0 + h * k3)
-    y1 = y0 + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-    return PlantState(pos=y1[:3].T, vel=y1[3:].T, yaw=yaw_end)
+    n = y0.shape[1]
+    turn_rate = params.turn_rate_rad_s
+    yaw_end = state.yaw + turn_rate * h
+    driven = drives is not None
+    table, gust = wind.kernel_wind() if hasattr(wind, 'kernel_wind') else (None, None)
+    arrays = _NO_TABLE if table is None else table.kernel_arrays()
+    gusty = gust is not None
+    gust = np.ascontiguousarray(gust) if gusty else _NO_DRIVE
+    ground = params.ground_altitude_m
+    k = np.empty((4, 6, n))
+    buffers = (np.empty_like(y0), np.empty_like(y0))
+    base, height = np.empty(n), np.empty(n)
+    drive_enu = np.empty((3, 2, n)) if driven else _NO_DRIVES
+    ys, top = y0, kernels.density_base(y0[2], ground, base, height)
+    for stage in range(4):
+        if top <= atmosphere.H_TROPOPAUSE:      # the stage's density: numpy's power
+            power, scale = np.power(base, _DENSITY_EXPONENT), atmosphere.RHO0
+        else:
+            power, scale = atmosphere.density_unchecked(height), 1.0
+        y_next = buffers[stage % 2] if stage < 3 else np.empty_like(y0)
+        given = (_NO_WIND if table is not None
+                 else np.ascontiguousarray(wind.at_columns(ys[2]), dtype=float))
+        top = kernels.rk4_stage(stage, h, params.kernel_constants, ground, y0, ys, power,
+                                scale, given, *arrays, gust, gusty,
+                                np.ascontiguousarray(drives) if driven else _NO_DRIVES,
+                                np.ascontiguousarray(state.yaw), turn_rate, driven,
+                                drive_enu, k, y_next, base, height)
+        ys = y_next
+    return PlantState(pos=y_next[:3].T, vel=y_next[3:].T, yaw=yaw_end)
 
 
 def steady_descent_rate(params: PlantParams, altitude_m) -> np.ndarray:

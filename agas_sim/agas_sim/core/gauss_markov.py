@@ -9,17 +9,19 @@ jitter errors (paper Table 1, the Draper model), the compass's 'gaussian' noise 
 correlation time, and, along altitude (``dt`` = the level step, ``tau`` = a correlation
 length), the Monte Carlo wind layers and forecast errors.
 
-The recursion runs in ``scipy.signal.lfilter`` (``b = [1]``, ``a = [1, -phi]``) along one
-axis, vectorised over the others. It evaluates ``phi x_{k-1} + drive w_k`` with the same
-roundings as the textbook loop, so it gives the same bits, whether a series is filtered in one
-block or continued block by block from its last value.
+The recursion runs in :func:`agas_sim.core.kernels.linear_filter` (scipy.signal.lfilter's
+direct form II transposed, compiled; ``b = [1]``, ``a = [1, -phi]``) along one axis, over all
+the others. It evaluates ``phi x_{k-1} + drive w_k`` with the same roundings as the textbook
+loop, so it gives the same bits, whether a series is filtered in one block or continued block
+by block from its last value.
 """
 from __future__ import annotations
 
 import math
 
 import numpy as np
-import scipy.signal
+
+from .kernels import linear_filter
 
 __all__ = ['gauss_markov', 'gauss_markov_coefficients', 'stationary_gauss_markov']
 
@@ -36,7 +38,7 @@ def gauss_markov(noise: np.ndarray, phi: float, drive, previous, axis: int = -1)
     standard normals ``noise`` along ``axis``; ``drive`` broadcasts against ``noise``,
     ``previous`` has the shape of ``noise`` without ``axis``."""
     zi = np.expand_dims(phi * np.asarray(previous, dtype=float), axis)
-    x, _ = scipy.signal.lfilter([1.0], [1.0, -phi], drive * noise, axis=axis, zi=zi)
+    x, _ = linear_filter([1.0], [1.0, -phi], drive * noise, zi, axis=axis)
     return x
 
 

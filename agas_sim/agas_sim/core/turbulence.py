@@ -96,3 +96,8 @@ class GustyWind:
 
     def at_columns(self, z: np.ndarray) -> np.ndarray:
         return self.table.at_columns(z) + self.gust_columns
+
+    def kernel_wind(self) -> tuple:
+        """The table and the gust (2, n) :func:`agas_sim.core.dynamics.rk4_step` adds to it
+        inside its compiled stages."""
+        return self.table, self.gust_columns

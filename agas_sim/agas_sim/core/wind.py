@@ -247,3 +247,8 @@ class WindTable(AltitudeTable):
     def __init__(self, profiles: Sequence[WindProfile]):
         super().__init__([p.altitude_m for p in profiles],
                          [np.stack([p.east_mps, p.north_mps], axis=1) for p in profiles])
+
+    def kernel_wind(self) -> tuple:
+        """This table and no gust: the wind :func:`agas_sim.core.dynamics.rk4_step` looks up
+        inside its compiled stages."""
+        return self, None

@@ -8,10 +8,10 @@ from typing import Annotated
 
 import numpy as np
 import scipy.linalg
-import scipy.signal
 from pydantic import BeforeValidator, Field, model_validator
 
 from ..schema_tools import ParamsModel, quantity
+from ..kernels import linear_filter
 from ..streams import as_generators
 from .base import (DEFAULT_DT_S, FT_M, PAPER_AXIS_OF_ENU, BufferedGpsModel, PerAxis, check_dt,
                    per_axis_field)
@@ -116,7 +116,8 @@ def armax_stable_denominator(denominator=ARMAX_DENOMINATOR_PRINTED):
 
 
 def _df2t_state_matrices(b, a):
-    """State-space form of ``scipy.signal.lfilter``'s direct form II transposed state.
+    """State-space form of the direct form II transposed state of ``scipy.signal.lfilter``
+    (:func:`agas_sim.core.kernels.linear_filter`).
 
     With state ``s`` (lfilter's ``zi``), input ``w`` and output ``y``:
     ``y[k] = s0[k-1] + b0 w[k]`` and ``s[k] = F s[k-1] + G w[k]``.
@@ -169,7 +170,7 @@ def armax_autocorrelation(max_lag, numerator=ARMAX_NUMERATOR_PRINTED, denominato
     length = int(max_lag + 1 + math.ceil(math.log(1e-16) / math.log(max(radius, 1e-3))) + 16)
     imp = np.zeros(length)
     imp[0] = 1.0
-    h = scipy.signal.lfilter(b, a, imp)
+    h, _ = linear_filter(b, a, imp)
     full = np.correlate(h, h, mode='full')[length - 1:]
     return full[:max_lag + 1] / full[0]
 
@@ -296,7 +297,7 @@ class SaGpsModel(BufferedGpsModel):
                 acc = acc + root[r, c] * z[:, :, c]
             zi[:, :, r] = acc
         w0 = init[:, 3 * self._order:].reshape(self.n, 3, 1)
-        y0, self._zi = scipy.signal.lfilter(self._b, self._a, w0, axis=-1, zi=zi)
+        y0, self._zi = linear_filter(self._b, self._a, w0, zi)
         self._y_prev = y0[:, :, 0] * self._gain                          # (n, 3), m
 
     @property
@@ -319,7 +320,7 @@ class SaGpsModel(BufferedGpsModel):
         frames = min(4096, max(1, self.block_elements // (n * 3 * (m + 1))))
         w = self._normals(frames, 3)                                       # (n, K, 3)
         wa = np.ascontiguousarray(w.transpose(0, 2, 1))                     # (n, 3, K)
-        y, self._zi = scipy.signal.lfilter(self._b, self._a, wa, axis=-1, zi=self._zi)
+        y, self._zi = linear_filter(self._b, self._a, wa, self._zi)
         y = y * self._gain[None, :, None]
         knots = np.concatenate([self._y_prev[:, :, None], y], axis=-1)      # (n, 3, K+1)
         self._y_prev = knots[:, :, -1].copy()

@@ -64,6 +64,9 @@ def add_parser(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.workers > 1 and args.scheduler is None:     # the pool's server imports meanwhile
+        from agas_guidance.montecarlo_pool import start_pool_server
+        start_pool_server()
     from agas_guidance import montecarlo as mc
 
     if args.workers < 1:
