@@ -1,22 +1,24 @@
-"""Compiled inner loops of the plant (numba): the altitude-table look-up and the RK4 stages.
+"""Compiled inner loops (numba): the plant's RK4 stages, the altitude-table look-up, lfilter.
 
 One code path: :meth:`agas_sim.core.altitude_tables.AltitudeTable.at_columns`,
 :func:`agas_sim.core.dynamics.rk4_step` and :func:`agas_sim.core.dynamics.accelerations` call
 these kernels for every drop, in the batch engine, the planner, pip's predictions and the
-dynamics node alike; there is no interpreted fallback.
+dynamics node alike, and the coloured noises of the sensors and winds filter through
+:func:`linear_filter`; there is no interpreted fallback.
 
 The kernels are written operation for operation as the vectorised numpy form they replaced
 (same operands, same order, no fast-math contraction), so they give the same IEEE-754 numbers.
 The one operation numpy and the compiled code do not evaluate alike is ``x ** y``: numpy's
-SIMD power and the C library's can differ in the last bit. The air density's power is
-therefore left to numpy (:func:`agas_sim.core.dynamics.rk4_step` calls it between the stages)
-and everything around it is here.
+SIMD power (and exp) and the C library's can differ in the last bit. The air density's power
+is therefore left to numpy (:func:`agas_sim.core.dynamics.rk4_step` calls it between the
+stages) and everything around it is here (numpy's float64 sin and cos are the C library's;
+``tests/sim/test_kernels.py`` compares the whole step with the numpy form, bit for bit).
 
 A call between compiled functions reference-counts every array it passes (inlined or not),
 which costs more than a drop's arithmetic: the helper called per drop takes scalars only, the
-ones that take arrays loop over all drops. All kernels live in this one file on purpose: numba's on-disk cache (``cache=True``) is
-invalidated by a change of the file that defines a kernel, not of the files of the kernels it
-calls.
+ones that take arrays loop over all drops. All kernels live in this one file on purpose:
+numba's on-disk cache (``cache=True``) is invalidated by a change of the file that defines a
+kernel, not of the files of the kernels it calls.
 """
 from __future__ import annotations
 
