@@ -10,7 +10,9 @@ Prints, for the default config (``montecarlo_paper.yaml``, seed 2001):
 
 * wall time and drops/s of ``run_montecarlo`` for ``--runs`` drops with 1 worker (this
   process) and 2 workers (this process and one pool process, start-up included), best and
-  median of ``--repeat``; the results of the two must be identical (checked);
+  median of ``--repeat`` (with 2 workers the first study apart: its pool waits for the fork
+  server's imports, :mod:`agas_guidance.montecarlo_pool`; ``agas montecarlo`` starts the
+  server before its own imports); the results of the two must be identical (checked);
 * the same drops one at a time through the node graph (``agas drop``'s launcher: five node
   processes per drop, lock-stepped), ``--graph-drops`` of them, and the per-drop ratio;
 * the peak resident memory of ``--rss-runs`` drops with 2 workers, summed over this process
@@ -33,8 +35,9 @@ integration steps 0.025-0.5 s (a sweep of ``scenario.sim.step_s``, common random
 CEP, mean miss and inputs per step, and per drop the change of the miss and of the impact
 against the finest step (median, 95 %, largest), the wall time per step.
 
-Targets (issue 6): 600 drops <= 5 s on 2 cores; batch >= 100x faster per drop than the graph;
-peak RSS for 10,000 drops <= 2 GiB. The machine is shared: the load average is printed with
+Targets: 600 drops <= 5 s on 2 cores (issue 6), <= 2 s with the default settings (issue 13:
+2 workers on this machine); batch >= 100x faster per drop than the graph; peak RSS for 10,000
+drops <= 2 GiB. The machine is shared: the load average is printed with
 every figure; repeat when it is above ~0.5.
 """
 from __future__ import annotations
@@ -74,6 +77,10 @@ def bench_engine(runs: int, repeat: int) -> None:
             walls.append(r.wall_s)
             first.setdefault('miss', r.miss_m)
             assert np.array_equal(first['miss'], r.miss_m), 'results depend on the workers'
+        if workers > 1:     # the first pool of a process waits for its fork server
+            print(f'{workers} worker(s), first study of the process (fork server starting): '
+                  f'{walls[0]:6.2f} s')
+            walls = walls[1:] or walls
         best = min(walls)
         print(f'{workers} worker(s): {best:6.2f} s best, {statistics.median(walls):6.2f} s '
               f'median, {runs / best:7.1f} drops/s   (load {load()})')

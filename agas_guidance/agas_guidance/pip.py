@@ -131,6 +131,12 @@ class _GridWind:
         self.spacing = np.tile(spacing_m, k)
         self.last = g - 1
 
+    def kernel_grid(self) -> tuple:
+        """The grid as :func:`agas_sim.core.dynamics.rk4_step` interpolates it inside its
+        compiled stages (the arithmetic of :meth:`at_columns`): the rows, each column's first
+        row and spacing, the last level."""
+        return self.flat, self.base, self.spacing, self.last
+
     def at_columns(self, z: np.ndarray) -> np.ndarray:
         m = z.shape[0]
         u = np.clip(z / self.spacing[:m], 0.0, self.last)

@@ -16,6 +16,7 @@ from agas_sim.core.canopy import get_canopy
 from agas_sim.core.dynamics import PlantParams, PlantState, drive_to_enu, rk4_step
 from agas_sim.core.turbulence import GustyWind
 from agas_sim.core.wind import WindProfile, WindTable
+from agas_guidance.pip import _GridWind
 
 
 def numpy_derivative(params: PlantParams, y, drive_enu, wind_en):
@@ -84,12 +85,13 @@ def drops(n: int, rng):
 
 @pytest.mark.parametrize('n', [1, 7, 300])
 @pytest.mark.parametrize('driven', [False, True])
-@pytest.mark.parametrize('wind_kind', ['table', 'gusty', 'given'])
+@pytest.mark.parametrize('wind_kind', ['table', 'gusty', 'grid', 'given'])
 def test_the_rk4_step_is_the_numpy_one_bit_for_bit(n, driven, wind_kind):
     rng = np.random.default_rng(n + 10 * driven)
     params, table, state = drops(n, rng)
+    grid = _GridWind(rng.normal(0, 4, (n, 41, 2)), rng.uniform(20, 80, n), 1)  # pip's
     wind = {'table': table, 'gusty': GustyWind(table, rng.normal(0, 2, (n, 2))),
-            'given': UniformGrid(table)}[wind_kind]
+            'grid': grid, 'given': UniformGrid(table)}[wind_kind]
     for _ in range(40):                                  # the hints walk with the descent
         drives = rng.uniform(-1, 1, (3, 2, n)) if driven else None
         got = rk4_step(params, state, 0.0, 0.05, wind, drives)
@@ -97,6 +99,20 @@ def test_the_rk4_step_is_the_numpy_one_bit_for_bit(n, driven, wind_kind):
         for name in ('pos', 'vel', 'yaw'):
             assert np.array_equal(getattr(got, name), getattr(want, name)), name
         state = got
+
+
+def test_pips_grid_wind_is_interpolated_in_the_kernel_as_in_numpy():
+    """The grid case above flies through the kernel's own interpolation; the numpy oracle
+    calls the grid's ``at_columns``: both agree above, here a few columns of a longer grid
+    (pip integrates a prefix of its candidate columns)."""
+    rng = np.random.default_rng(2)
+    params, _, state = drops(6, rng)
+    grid = _GridWind(rng.normal(0, 4, (3, 41, 2)), rng.uniform(20, 80, 3), 2)   # 6 columns
+    sub = PlantParams(*(getattr(params, f)[:4] for f in PlantParams.__dataclass_fields__))
+    head = PlantState(pos=state.pos[:4], vel=state.vel[:4], yaw=state.yaw[:4])
+    got = rk4_step(sub, head, 0.0, 1.0, grid, None)
+    want = numpy_rk4_step(sub, head, 1.0, grid, None)
+    assert np.array_equal(got.pos, want.pos) and np.array_equal(got.vel, want.vel)
 
 
 def test_a_step_through_the_tropopause_takes_the_full_atmosphere():

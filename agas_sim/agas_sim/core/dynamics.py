@@ -182,6 +182,7 @@ _NO_DRIVES = np.zeros((3, 2, 1))
 _NO_WIND = np.zeros((2, 0))
 _NO_TABLE = (np.zeros((1, 2)), np.zeros(1), np.zeros(1), np.zeros((4, 1)),
              np.zeros(1, np.int64))
+_NO_GRID = (np.zeros((2, 2)), np.zeros(1, np.int64), np.ones(1), 1)
 #: The troposphere's density exponent: rho = RHO0 * (1 - L h / T0) ** this.
 _DENSITY_EXPONENT = atmosphere.G0 / (atmosphere.R_AIR * atmosphere.LAPSE) - 1.0
 
@@ -194,8 +195,9 @@ def rk4_step(params: PlantParams, state: PlantState, t: float, h: float, wind: W
     (the PMA state is a closed-form function of time, so sub-steps see the exact actuator
     response); None: no drive (every riser pressurised since the release). Yaw is integrated
     exactly. ``wind``: a :class:`WindTable` (or a table with gusts,
-    :class:`~agas_sim.core.turbulence.GustyWind`), looked up inside the compiled stages, or
-    anything with an ``at_columns(z)`` giving the wind (2, n) at heights z (n,). The stages
+    :class:`~agas_sim.core.turbulence.GustyWind`) or a uniform grid (``kernel_grid()``, pip's
+    predicted wind), looked up inside the compiled stages, or anything with an
+    ``at_columns(z)`` giving the wind (2, n) at heights z (n,). The stages
     run in :func:`agas_sim.core.kernels.rk4_stage`; the density's power is taken by numpy
     between them. The new position and velocity are views of one (6, n) array.
     """
@@ -204,7 +206,17 @@ def rk4_step(params: PlantParams, state: PlantState, t: float, h: float, wind: W
     turn_rate = params.turn_rate_rad_s
     yaw_end = state.yaw + turn_rate * h
     driven = drives is not None
-    table, gust = wind.kernel_wind() if hasattr(wind, 'kernel_wind') else (None, None)
+    table, gust, grid = None, None, _NO_GRID
+    if hasattr(wind, 'kernel_wind'):
+        table, gust = wind.kernel_wind()
+        mode = kernels.WIND_TABLE
+    elif hasattr(wind, 'kernel_grid'):
+        flat, base_rows, spacing, last = wind.kernel_grid()
+        grid = (np.ascontiguousarray(flat, dtype=float), np.ascontiguousarray(base_rows),
+                np.ascontiguousarray(spacing, dtype=float), int(last))
+        mode = kernels.WIND_GRID
+    else:
+        mode = kernels.WIND_GIVEN
     arrays = _NO_TABLE if table is None else table.kernel_arrays()
     gusty = gust is not None
     gust = np.ascontiguousarray(gust) if gusty else _NO_DRIVE
@@ -220,10 +232,10 @@ def rk4_step(params: PlantParams, state: PlantState, t: float, h: float, wind: W
         else:
             power, scale = atmosphere.density_unchecked(height), 1.0
         y_next = buffers[stage % 2] if stage < 3 else np.empty_like(y0)
-        given = (_NO_WIND if table is not None
-                 else np.ascontiguousarray(wind.at_columns(ys[2]), dtype=float))
+        given = (np.ascontiguousarray(wind.at_columns(ys[2]), dtype=float)
+                 if mode == kernels.WIND_GIVEN else _NO_WIND)
         top = kernels.rk4_stage(stage, h, params.kernel_constants, ground, y0, ys, power,
-                                scale, given, *arrays, gust, gusty,
+                                scale, mode, given, *arrays, gust, gusty, *grid,
                                 np.ascontiguousarray(drives) if driven else _NO_DRIVES,
                                 np.ascontiguousarray(state.yaw), turn_rate, driven,
                                 drive_enu, k, y_next, base, height)

@@ -29,6 +29,8 @@ from .atmosphere import LAPSE, T0
 
 #: The troposphere's density is RHO0 * (1 - LAPSE / T0 * h) ** exponent (atmosphere module).
 LAPSE_OVER_T0 = LAPSE / T0
+#: Where :func:`rk4_stage` takes a stage's wind from: a table, a uniform grid, the caller.
+WIND_TABLE, WIND_GRID, WIND_GIVEN = 0, 1, 2
 
 
 @numba.njit(cache=True)
@@ -124,16 +126,21 @@ def derivative(constants, y, rho, wind_en, drive_enu, driven, k):
 
 
 @numba.njit(cache=True, error_model='numpy')
-def rk4_stage(stage, h, constants, ground, y0, ys, power, rho_scale, wind_given, altitude,
-              bottom, top, segments, hint, gust, gusty, drives, yaw, turn_rate, driven,
-              drive_enu, k, y_next, base_next, h_next):
+def rk4_stage(stage, h, constants, ground, y0, ys, power, rho_scale, wind_mode, wind_given,
+              altitude, bottom, top, segments, hint, gust, gusty, grid_wind, grid_base,
+              grid_spacing, grid_last, drives, yaw, turn_rate, driven, drive_enu, k, y_next,
+              base_next, h_next):
     """Stage ``stage`` (0-3) of a classical RK4 step of ``h`` s over n drops.
 
     The stage's state ``ys`` (6, n) has the density ``rho_scale * power`` (n,) (the
-    troposphere: ``power = base ** exponent`` from numpy, ``rho_scale = RHO0``); its wind is
-    looked up here in the table (``altitude``, ``bottom``, ``top``, ``segments``, ``hint``:
-    an :class:`~agas_sim.core.altitude_tables.AltitudeTable`), plus ``gust`` (2, n) if
-    ``gusty``, unless ``wind_given`` (2, n) has columns (then it is the wind). If ``driven``,
+    troposphere: ``power = base ** exponent`` from numpy, ``rho_scale = RHO0``); its wind,
+    by ``wind_mode``: :data:`WIND_TABLE`, looked up here in the table (``altitude``,
+    ``bottom``, ``top``, ``segments``, ``hint``: an
+    :class:`~agas_sim.core.altitude_tables.AltitudeTable`), plus ``gust`` (2, n) if ``gusty``;
+    :data:`WIND_GRID`, interpolated here on a uniform grid per column (``grid_wind`` (N, 2)
+    rows from ``grid_base`` (n,), spacing ``grid_spacing`` (n,) m, levels 0..``grid_last``:
+    pip's predicted wind, ``agas_guidance.pip``); :data:`WIND_GIVEN`, ``wind_given`` (2, n)
+    looked up by the caller. If ``driven``,
     the riser drive is ``drives`` (3, 2, n), body frame at the step's start, middle and end
     (:func:`agas_sim.core.dynamics.rk4_step`), rotated into ENU by the heading ``yaw + r c``
     at the sample (``turn_rate`` r, c = 0, h/2, h) as
@@ -144,7 +151,7 @@ def rk4_stage(stage, h, constants, ground, y0, ys, power, rho_scale, wind_given,
     T0), or, after the last stage, the new state ``y_next = y0 + h/6 (k1 + 2 k2 + 2 k3 + k4)``.
     Returns the largest ``h_next`` (for the troposphere check)."""
     n = ys.shape[1]
-    table = wind_given.shape[1] == 0
+    table = wind_mode == WIND_TABLE
     ks = k[stage]
     top_h = -np.inf
     step = 0.5 * h if stage < 2 else h
@@ -161,6 +168,17 @@ def rk4_stage(stage, h, constants, ground, y0, ys, power, rho_scale, wind_given,
             if gusty:
                 wind_e = wind_e + gust[0, i]
                 wind_n = wind_n + gust[1, i]
+        elif wind_mode == WIND_GRID:             # np.clip, astype(int), lo + f (hi - lo)
+            u = ys[2, i] / grid_spacing[i]
+            if u < 0.0:
+                u = 0.0
+            if u > grid_last:
+                u = float(grid_last)
+            j = min(int(u), grid_last - 1)
+            f = u - j
+            lo = grid_base[i] + j
+            wind_e = grid_wind[lo, 0] + f * (grid_wind[lo + 1, 0] - grid_wind[lo, 0])
+            wind_n = grid_wind[lo, 1] + f * (grid_wind[lo + 1, 1] - grid_wind[lo, 1])
         else:
             wind_e, wind_n = wind_given[0, i], wind_given[1, i]
         u, v, w = ys[3, i], ys[4, i], ys[5, i]
