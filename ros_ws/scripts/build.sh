@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # colcon build of the workspace (interfaces + all ament_python packages), symlink install so the
-# Python sources are used in place; then the `agas` launcher in .venv/bin.
+# Python sources are used in place; then the `agas` launcher in .venv/bin; then the compiled
+# kernels.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/../.." && pwd)"
 venv="$root/.venv"
@@ -16,4 +17,7 @@ cat > "$venv/bin/agas" <<SHIM
 exec "$root/ros_ws/install/agas_tools/lib/agas_tools/agas" "\$@"
 SHIM
 chmod +x "$venv/bin/agas"
+# Compile the plant's numba kernels once (numba caches them beside the sources), so that the
+# first drop of a test or a node does not spend ~2 s compiling them: a 2-drop study.
+"$venv/bin/agas" montecarlo --runs 2 --workers 1 --json > /dev/null
 touch "$root/ros_ws/install/.agas-built"
