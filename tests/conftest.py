@@ -7,6 +7,7 @@ machine do not hear each other.
 """
 from __future__ import annotations
 
+import gc
 import os
 import threading
 import time
@@ -36,6 +37,12 @@ def ros_context():
     rclpy.init(context=ctx, domain_id=int(os.environ['ROS_DOMAIN_ID']),
                signal_handler_options=SignalHandlerOptions.NO)
     yield ctx
+    # Nodes a test left (a constructor that raised keeps its node in a reference cycle through
+    # the traceback) are destroyed here, before their participant's context shuts down, not
+    # by a garbage collection inside a later test: Fast DDS 2.14 can deadlock destroying a
+    # writer while another participant of the process drops the stale one
+    # (eProsima/Fast-DDS#6502; seen once, in a GpsNode constructor).
+    gc.collect()
     ctx.try_shutdown()
 
 

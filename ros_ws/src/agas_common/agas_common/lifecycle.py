@@ -33,6 +33,10 @@ class ManagedNode(LifecycleNode):
         if autostart:
             self.trigger_configure()
             if self.config_error is not None:
+                # Free its DDS entities now: left to the garbage collector, the participant
+                # is destroyed whenever that runs (inside another node's constructor, once),
+                # which Fast DDS 2.14 can deadlock on (eProsima/Fast-DDS#6502).
+                self.destroy_node()
                 raise ConfigError(self.config_error)
             self.trigger_activate()
 
