@@ -83,6 +83,13 @@ DRIFT_LEVELS = 41
 #: 109 / 98 m, 88 / 82 m; 0 (before the lags were in the prediction) 53 / 154 / 95 m; 0.5
 #: 62 / 106 / 94 m: a few metres on the paper study for a lot on the others].
 UNCERTAINTY_WEIGHT = 0.2
+#: Gas pace, s per input (step 6): the price of an input is raised by the factor
+#: t_go / (``GAS_PACE_S`` x gas left) when the gas left is less than one input per
+#: ``GAS_PACE_S`` of the descent still to fly (t_go = height / steady descent rate) [chosen
+#: on 300 drops each of the paper study, fast turns and the harder config: off / 15 / 10 /
+#: 7 / 5 / 3 s give CEP 43.7 / 43.7 / 44.7 / 42.5 / 44.6 / 52.6 m, 108 / 91 / 81 / 71 / 63 /
+#: 67 m, 70.0 / 70.1 / 69.8 / 66.0 / 65.7 / 74.4 m].
+GAS_PACE_S = 5.0
 
 
 @dataclass(frozen=True)
@@ -90,7 +97,7 @@ class PipParams:
     """Constants of the predicted-impact law (module docstring)."""
 
     input_price_m: float = 8.0
-    hold_times_s: tuple[float, ...] = (3.0, 6.0, 12.0)
+    hold_times_s: tuple[float, ...] = (8.0,)
     step_s: float = 1.0
     gas_budget_inputs: int = 25
     wind: WindEstimatorParams = WindEstimatorParams()
@@ -156,35 +163,47 @@ def drift_grid(estimator: WindEstimator, plant: PlantParams, altitude_m: np.ndar
 
 def predict_impacts(plant: PlantParams, state: PlantState, turn_rate: np.ndarray,
                     risers: np.ndarray, holds: np.ndarray, estimator: WindEstimator,
-                    step_s: float) -> np.ndarray:
-    """Predicted impact (n, K, 2) of each drop for each candidate (risers (K, 4), holds (K,) s)
-    from the state ``state`` (n), turning at ``turn_rate`` (n,) rad/s (module docstring)."""
-    n, k = plant.n, len(holds)
+                    step_s: float, contraction: np.ndarray | None = None) -> np.ndarray:
+    """Predicted impact (n, K, 2) of each drop for each candidate (risers (K, 4) or (n, K, 4),
+    holds (K,) or (n, K) s, whole multiples of ``step_s``) from the state ``state`` (n),
+    turning at ``turn_rate`` (n,) rad/s, the valves' contraction at the start ``contraction``
+    (n, 4) (default: every riser pressurised, 1) (module docstring)."""
+    n = plant.n
+    risers = np.broadcast_to(risers, (n,) + np.shape(risers)[-2:])
+    holds = np.broadcast_to(holds, (n, np.shape(holds)[-1]))
+    k = holds.shape[1]
+    c0 = np.ones((n, 4)) if contraction is None else contraction
     wind, spacing, drift = drift_grid(estimator, plant, state.pos[:, 2])
     grid = _GridWind(wind, spacing, k)
-    # candidate-major columns, longest first: a candidate is integrated until its hold and
-    # the settling steps are over, so the columns still integrating are a prefix (views)
-    order = np.argsort(-holds, kind='stable')
-    holds, risers = holds[order], risers[order]
-    cols = np.tile(np.arange(n), k)
+    # candidate-major columns (column c is drop c mod n), longest first: a candidate is
+    # integrated until its hold and the settling steps are over, so the columns still
+    # integrating are a prefix (views)
+    order = np.argsort(-holds.T.reshape(-1), kind='stable')
+    cols = np.tile(np.arange(n), k)[order]
+    grid.base, grid.spacing = grid.base[order], grid.spacing[order]
+    hold = holds.T.reshape(-1)[order]
+    vented = risers.transpose(1, 0, 2).reshape(-1, 4)[order]          # (m, 4)
+    start = c0[cols]
     params = _take(plant, cols)
     params = PlantParams(*(turn_rate[cols] if f == 'turn_rate_rad_s' else getattr(params, f)
                            for f in PlantParams.__dataclass_fields__))
-    vented = np.repeat(risers, n, axis=0)                             # (m, 4)
-    hold = np.repeat(holds, n)
-    c_hold = np.where(vented, np.exp(-hold / VENT_TIME_CONSTANT_S)[:, None], 1.0)
+    c_hold = np.where(vented, start * np.exp(-hold / VENT_TIME_CONSTANT_S)[:, None], 1.0)
     pos, vel, yaw = state.pos[cols], state.vel[cols], state.yaw[cols]
-    ends = np.rint(holds / step_s).astype(int) + SETTLE_STEPS         # steps of each candidate
+    ends = np.rint(hold / step_s).astype(int) + SETTLE_STEPS          # steps of each column
     stages = np.array([0.0, 0.5, 1.0]) * step_s
     for i in range(int(ends[0])):
-        m = n * int(np.count_nonzero(ends > i))
+        m = int(np.count_nonzero(ends > i))
         sub = PlantParams(*(getattr(params, f)[:m] for f in PlantParams.__dataclass_fields__))
         t = (i * step_s + stages)[:, None]                            # (3, 1)
-        # the valves' first-order lag (pma): vent from pressurised, re-pressurise at the end
-        c = np.where(t[..., None] <= hold[:m, None],
-                     np.where(vented[:m], np.exp(-t / VENT_TIME_CONSTANT_S)[..., None], 1.0),
-                     1.0 + (c_hold[:m] - 1.0) * np.exp(
-                         -np.maximum(t - hold[:m], 0.0) / PRESSURISE_TIME_CONSTANT_S)[..., None])
+        # the valves' first-order lags (pma): a vented riser vents from its contraction at
+        # the start and re-pressurises after the hold; the others re-pressurise from theirs
+        after = np.exp(-np.maximum(t - hold[:m], 0.0) / PRESSURISE_TIME_CONSTANT_S)[..., None]
+        c = np.where(vented[:m],
+                     np.where(t[..., None] <= hold[:m, None],
+                              start[:m] * np.exp(-t / VENT_TIME_CONSTANT_S)[..., None],
+                              1.0 + (c_hold[:m] - 1.0) * after),
+                     1.0 + (start[:m] - 1.0) * np.exp(-t / PRESSURISE_TIME_CONSTANT_S)[
+                         ..., None])
         d = riser_drive(vented[:m], c, sub.dual_input_factor).transpose(0, 2, 1)  # (3, 2, m)
         nxt = rk4_step(sub, PlantState(pos=pos[:m], vel=vel[:m], yaw=yaw[:m]), 0.0, step_s,
                        grid, d)
@@ -206,10 +225,9 @@ def predict_impacts(plant: PlantParams, state: PlantState, turn_rate: np.ndarray
     w_z, w_0 = grid.at_columns(z).T, grid.flat[grid.base]
     coast = (tau[:, None] * (vel[:, :2] - w_z)
              + (0.5 * (tau + tau0))[:, None] * (w_z - w_0))
-    impact = (pos[:, :2] + below + coast).reshape(k, n, 2).transpose(1, 0, 2)
-    out = np.empty_like(impact)
-    out[:, order] = impact
-    return out
+    impact = np.empty((n * k, 2))
+    impact[order] = pos[:, :2] + below + coast
+    return impact.reshape(k, n, 2).transpose(1, 0, 2)
 
 
 class PipGuidance:
@@ -254,6 +272,9 @@ class PipGuidance:
         self._yaw_kf = BatchKalman(np.zeros((n, 2)), np.zeros((n, 2, 2)))
         self._yaw_started = np.zeros(n, bool)
         self.hold_left = np.zeros(n, int)           #: epochs the current action still holds
+        self._contraction = np.ones((n, 4))         # valves' contraction from their reports
+        self._relax = 1.0 - np.exp(-dt / np.array([VENT_TIME_CONSTANT_S,
+                                                   PRESSURISE_TIME_CONSTANT_S]))
         self.command = np.zeros((n, 4), bool)       #: risers of the current action
         self.inputs_used = np.zeros(n, int)         #: new vents this law has commanded
         self.predicted_impact_en = np.full((n, 2), np.nan)   #: neutral prediction, m
@@ -305,7 +326,9 @@ class PipGuidance:
         self.gps_valid = ok
         self.wind.update(velocity_enu, ok, alt, self.nav.yaw, vented, vel_sigma)
         self.hold_left = np.maximum(self.hold_left - 1, 0)
-        decide = np.flatnonzero(ok & self.enabled & (self.hold_left == 0))
+        self._contraction += (np.where(vented, 0.0, 1.0) - self._contraction) * np.where(
+            vented, self._relax[0], self._relax[1])
+        decide = np.flatnonzero(ok & self.enabled)
         vent = np.where(ok[:, None], self.command, vented)
         vent = np.where((self.hold_left == 0)[:, None] & ok[:, None], False, vent)
         if decide.size:
@@ -319,26 +342,43 @@ class PipGuidance:
         state = PlantState(pos=np.column_stack([est[rows, :2], alt[rows]]),
                            vel=velocity_enu[rows], yaw=self.nav.yaw[rows])
         sub = _TakeEstimator(self.wind, rows)
+        m, k = rows.size, self._holds.size
+        holding = self.hold_left[rows] > 0
+        risers = np.concatenate([np.broadcast_to(self._risers, (m, k, 4)),
+                                 (self.command[rows] & holding[:, None])[:, None]], axis=1)
+        holds = np.concatenate([np.broadcast_to(self._holds, (m, k)),
+                                (self.hold_left[rows] * self.nav.dt)[:, None]], axis=1)
         impacts = predict_impacts(_take(self.plant, rows), state, self.turn_rate_rad_s[rows],
-                                  self._risers, self._holds, sub, self.params.step_s)
+                                  risers, holds, sub, self.params.step_s,
+                                  self._contraction[rows])
         self.decisions += rows.size
-        impacts = self._smooth(rows, impacts)
+        impacts = self._smooth(rows, impacts, np.where(holding, k, 0))
         miss = np.hypot(*(impacts - self.target_en[rows, None, :]).transpose(2, 0, 1))
-        new = (self._risers[None] & ~vented[rows, None, :]).sum(axis=2)       # (m, K)
+        new = (risers & ~vented[rows, None, :]).sum(axis=2)                   # (m, K + 1)
         gas = self.params.gas_budget_inputs - self.inputs_used[rows]
         gas = np.where(remaining[rows] >= 0, np.minimum(gas, remaining[rows]), gas)
         spread = UNCERTAINTY_WEIGHT * self._drift_sigma(rows, alt[rows])
         expected = np.sqrt(miss ** 2 + spread[:, None] ** 2)
         price = self.params.input_price_m * new
+        price = price * self._pace(rows, alt[rows], gas)[:, None]
         cost = np.where(new <= gas[:, None], expected + price, np.inf)
         best = np.argmin(cost, axis=1)
+        at = np.arange(m)
         self.predicted_impact_en[rows] = impacts[:, 0]
         self.error_m[rows] = miss[:, 0]
-        self.hold_left[rows] = self._hold_epochs[best]
-        self.command[rows] = self._risers[best]
-        self.inputs_used[rows] += new[np.arange(rows.size), best]
-        self._expected[rows] = impacts[np.arange(rows.size), best]
-        return self._risers[best]
+        self.hold_left[rows] = np.where(best == k, self.hold_left[rows],
+                                        self._hold_epochs[np.minimum(best, k - 1)])
+        self.command[rows] = risers[at, best]
+        self.inputs_used[rows] += new[at, best]
+        self._expected[rows] = impacts[at, best]
+        return risers[at, best]
+
+    def _pace(self, rows, altitude_m, gas) -> np.ndarray:
+        """Factor (m,) >= 1 on the input price: t_go / (``GAS_PACE_S`` x gas left) where the
+        gas left is less than one input per ``GAS_PACE_S`` of the time to go t_go (step 6)."""
+        z = np.maximum(altitude_m, 0.0)
+        t_go = z / steady_descent_rate(_take(self.plant, rows), z)
+        return np.maximum(1.0, t_go / (GAS_PACE_S * np.maximum(gas, 1)))
 
     def _drift_sigma(self, rows, altitude_m) -> np.ndarray:
         """Prior spread (m,) m of the drift still to come, per component: a forecast error
@@ -349,16 +389,16 @@ class PipGuidance:
         rate = steady_descent_rate(_take(self.plant, rows), z)
         return wind.forecast_sigma_mps * np.sqrt(2.0 * wind.correlation_length_m * z) / rate
 
-    def _smooth(self, rows, impacts) -> np.ndarray:
+    def _smooth(self, rows, impacts, ref) -> np.ndarray:
         """Filter the neutral prediction: prior = the impact the last chosen action was
         predicted to give, measurement = the new neutral prediction (raw fixes jump by
         metres from epoch to epoch, and so does every prediction from them); the
         candidates keep their predicted shifts from neutral."""
         prior = self._expected[rows]
         known = np.isfinite(prior[:, 0])[:, None]
-        neutral = np.where(known, prior + IMPACT_GAIN * (impacts[:, 0] - prior),
-                           impacts[:, 0])
-        return impacts + (neutral - impacts[:, 0])[:, None, :]
+        meas = impacts[np.arange(rows.size), ref]
+        filtered = np.where(known, prior + IMPACT_GAIN * (meas - prior), meas)
+        return impacts + (filtered - meas)[:, None, :]
 
 
 class _TakeEstimator:
