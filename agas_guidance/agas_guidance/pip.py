@@ -3,23 +3,28 @@
 The bang-bang law (:mod:`agas_guidance.control`) tracks the pre-drop plan, planned on the
 forecast; it fires whenever the canopy leaves the cone, whether or not the deviation matters
 at the ground, and it does not know the wind it is flying in. This law steers the impact point
-itself. At each navigation epoch where no action is being held:
+itself. At each navigation epoch (also while an action is being held: receding horizon):
 
 1. **Wind.** The wind at the canopy is estimated from the GPS velocity and the canopy's own
    drive, and the wind below is predicted as forecast + a correction fading with altitude
    separation (:mod:`agas_guidance.wind_estimation`).
 2. **Turn rate.** A two-state [yaw, yaw rate] Kalman filter over the compass heading (the
    matrices of :mod:`agas_guidance.navigation`).
-3. **Candidates.** K = 1 + 8 x len(hold_times_s) actions: hold everything pressurised
-   (neutral), or vent one riser (A, B, C, D) or two adjacent ones (AB, BC, CD, DA) for each
-   hold time, then re-pressurise.
+3. **Candidates.** 1 + 8 x len(hold_times_s) actions: hold everything pressurised
+   (neutral; for a drop holding a vent: cancel it now), or vent one riser (A, B, C, D) or two
+   adjacent ones (AB, BC, CD, DA) for each hold time (default one, 8 s), then re-pressurise;
+   and for a drop holding an action, continuing it for the rest of its hold. Venting again a
+   riser already vented costs no input, so a vent is extended by choosing its riser set
+   again, cancelled by choosing neutral, switched by choosing another set (whose newly
+   vented risers cost inputs).
 4. **Prediction** of each candidate's impact point, all n x K at once, with the plant's own
    equations: from the navigation estimate (filtered position, GPS velocity, heading) the
    candidates are integrated by :func:`agas_sim.core.dynamics.rk4_step` with a coarse step
    ``step_s`` (riser drive :func:`~agas_sim.core.dynamics.riser_drive` of the valves vented
    for the hold time,
    their contraction following the actuators' first-order lags (vent 1.5 s, re-pressurise
-   0.8 s: :mod:`agas_sim.core.pma`'s nominal time constants, from every riser pressurised),
+   0.8 s: :mod:`agas_sim.core.pma`'s nominal time constants, from the contraction the law
+   tracks from the valves' reports with the same lags),
    turning at the estimated rate, in the predicted wind) each for its hold plus
    ``SETTLE_STEPS`` steps;
    from there down the canopy drifts: impact = position + the apparent-mass lag (eqs 7-8,
@@ -34,9 +39,12 @@ itself. At each navigation epoch where no action is being held:
    so the raw fixes' jitter does not reach the prediction (with ``kalman`` it uses the
    scenario's filter); the SA error, correlated over ~100 s, stays.
 5. **Filter.** Raw fixes jump by metres from epoch to epoch, and so does every prediction
-   made from them. The neutral prediction is therefore filtered: prior = the impact the
-   action chosen last was predicted to give, measurement = the new neutral prediction, gain
-   ``IMPACT_GAIN``; the candidates keep their predicted shifts from neutral.
+   made from them. The prediction of the plan under way is therefore filtered: prior = the
+   impact the action chosen last was predicted to give, measurement = the new prediction of
+   the same plan (neutral, or the held action for the rest of its hold), gain
+   ``IMPACT_GAIN``; the other candidates keep their predicted shifts from it. (The
+   measurement must be the same plan as the prior: filtering a new neutral prediction
+   towards the held action's expected impact makes cancelling look right every time.)
 6. **Choice.** cost_k = expected miss_k + ``input_price_m`` x (new vents of k), the expected
    miss sqrt(|predicted impact_k - target|^2 + (``UNCERTAINTY_WEIGHT`` sigma_D)^2) with
    sigma_D the prior spread of the drift still to come (forecast error sigma_f, correlation
@@ -44,10 +52,15 @@ itself. At each navigation epoch where no action is being held:
    below is unknown, a predicted gain is worth less than near the ground, and the gas is kept
    for the last few hundred metres (the Rician mean of a miss with an uncertain offset grows
    like this);
+   the price is raised by the gas pace factor max(1, t_go / (``GAS_PACE_S`` gas left)) (t_go
+   the time to go, height / steady descent rate): while there is at least one input per
+   ``GAS_PACE_S`` of descent left the price is ``input_price_m``, below that it grows as the
+   gas runs short of the time to go, so a drop that must keep venting (a fast turner) spreads
+   its gas down to the ground instead of spending it high up;
    a candidate needing more new vents than the gas left (the budget minus the inputs this law
    has used, and what the actuators report) is excluded (hard limit). The cheapest is
-   commanded and held for its hold time; neutral (cost = expected miss) wins when no action
-   gains more than its price, so the law commands nothing then.
+   commanded (and re-decided at the next epoch); neutral (cost = expected miss) wins when no
+   action gains more than its price, so the law commands nothing then.
 
 Without a valid fix the vented risers stay vented (hold), as with bang-bang.
 """
@@ -97,6 +110,10 @@ class PipParams:
     """Constants of the predicted-impact law (module docstring)."""
 
     input_price_m: float = 8.0
+    #: [chosen, re-deciding at every epoch, gas pace 15 s, 300 drops each of the paper study,
+    #: fast turns and the harder config: one hold of 6 / 8 / 10 / 12 s gives CEP 52.8 / 43.7 /
+    #: 45.5 / 45.8 m, 95 / 91 / 97 / 108 m, 75.7 / 70.1 / 72.8 / 74.8 m; (2, 8) s 45.8 / 87.3 /
+    #: 71.6 m at 16 % more CPU; 3 s alone 365 m: a 3 s horizon never pays for a new vent]
     hold_times_s: tuple[float, ...] = (8.0,)
     step_s: float = 1.0
     gas_budget_inputs: int = 25

@@ -30,10 +30,11 @@ def _setup(turn_rate=0.0):
     return plant, params, est
 
 
-def _predict(plant, params, est, risers, holds, turn_rate=0.0):
+def _predict(plant, params, est, risers, holds, turn_rate=0.0, contraction=None):
     s = plant.state
     state = PlantState(pos=s.pos.copy(), vel=s.vel.copy(), yaw=s.yaw.copy())
-    return predict_impacts(params, state, np.array([turn_rate]), risers, holds, est, 1.0)[0]
+    return predict_impacts(params, state, np.array([turn_rate]), risers, holds, est, 1.0,
+                           contraction)[0]
 
 
 def test_neutral_prediction_is_the_plants_uncontrolled_impact():
@@ -62,6 +63,29 @@ def test_a_held_vent_moves_the_impact_as_the_plant_does(turn_deg_s, hold_s):
     assert np.hypot(*shift_pred) > 2.0 * hold_s
     # valve lags and apparent mass in the prediction: within a few % of a 8-40 m shift
     assert np.hypot(*(shift_pred - shift_true)) < 0.03 * np.hypot(*shift_true) + 0.3
+
+
+@pytest.mark.parametrize('more_s', [0.0, 5.0])
+def test_a_vent_under_way_is_predicted_from_the_valves_contraction(more_s):
+    """Re-deciding inside a hold: 'cancel now' (neutral, more_s = 0) and 'continue for
+    more_s' start from the valve already venting, as the plant's actuators do."""
+    plant, params, est = _setup()
+    vent = np.array([[True, False, False, False]])
+    plant.command(vent)
+    for _ in range(int(round(2.0 / 0.05))):            # vented for 2 s already
+        plant.step()
+    contraction = np.exp(-2.0 / pma.VENT_TIME_CONSTANT_S) ** np.array([[1.0, 0, 0, 0]])
+    risers = np.array([vent[0] & (more_s > 0)])
+    cold = _predict(plant, params, est, risers, np.array([more_s]))[0]
+    pred = _predict(plant, params, est, risers, np.array([more_s]), contraction=contraction)[0]
+    for _ in range(int(round(more_s / 0.05))):
+        plant.step()
+    plant.command(np.zeros((1, 4), bool))
+    plant.run_to_ground()
+    truth = plant.impact_pos[0, :2]
+    # from every riser pressurised the prediction misses the vent under way by metres
+    assert np.hypot(*(pred - truth)) < 0.5
+    assert np.hypot(*(cold - truth)) > 4.0 * np.hypot(*(pred - truth))
 
 
 def plant_uncontrolled_impact(turn):
