@@ -56,8 +56,8 @@ def main() -> None:
           f'{cpus["pip"] / cpus["bang_bang"]:.2f}x (target <= 3x)')
     print(f'pip decisions: {len(calls)} calls, {drops} drop decisions, {spent:.2f} s CPU '
           f'({100 * spent / cpus["pip"]:.0f} % of the CPU); {1e3 * spent / len(calls):.2f} ms '
-          f'a call ({drops / len(calls):.0f} drops x {len(pip.PipParams().candidates()[1])} '
-          f'candidates), {1e6 * spent / drops:.0f} us a drop decision')
+          f'a call ({drops / len(calls):.0f} drops x ({len(pip.PipParams().candidates()[1])} + '
+          f'1 held) candidates), {1e6 * spent / drops:.0f} us a drop decision')
 
 
 if __name__ == '__main__':
