@@ -113,7 +113,8 @@ class PipParams:
     #: [chosen, re-deciding at every epoch, gas pace 15 s, 300 drops each of the paper study,
     #: fast turns and the harder config: one hold of 6 / 8 / 10 / 12 s gives CEP 52.8 / 43.7 /
     #: 45.5 / 45.8 m, 95 / 91 / 97 / 108 m, 75.7 / 70.1 / 72.8 / 74.8 m; (2, 8) s 45.8 / 87.3 /
-    #: 71.6 m at 16 % more CPU; 3 s alone 365 m: a 3 s horizon never pays for a new vent]
+    #: 71.6 m at 16 % more CPU; 3 s alone 365 m, drops with one riser vented to the ground,
+    #: 1.5 inputs on average: not understood, not pursued]
     hold_times_s: tuple[float, ...] = (8.0,)
     step_s: float = 1.0
     gas_budget_inputs: int = 25
