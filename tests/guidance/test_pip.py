@@ -134,3 +134,26 @@ def test_pip_hits_closer_than_drifting(stale):
 def test_bad_law_constants_name_the_field(kw, field):
     with pytest.raises(ValueError, match=field):
         PipParams(**kw)
+
+
+def _vent_runs(vent):
+    """Lengths (epochs) of the runs of consecutive epochs each riser of a drop's vent record
+    (epochs, 4) is commanded vented."""
+    runs = []
+    for riser in vent.T:
+        edges = np.diff(np.concatenate([[0], riser.astype(int), [0]]))
+        runs += list(np.flatnonzero(edges == -1) - np.flatnonzero(edges == 1))
+    return np.array(runs)
+
+
+def test_the_law_re_decides_inside_a_hold(stale):
+    """Re-deciding at every epoch: a vent runs past its 8 s hold when the law chooses the same
+    riser again (free: no new input), which a law holding each action to its end for 8
+    epochs of 1 s could only do at a new input's price."""
+    r = run_drops(stale, record=True)
+    vent = r.log.arrays()['vent']                       # (n, epochs, 4)
+    runs = np.concatenate([_vent_runs(v) for v in vent])
+    hold = round(PipParams().hold_times_s[0])
+    assert PipParams().hold_times_s == (8.0,)
+    assert np.mean(runs > 2 * hold) > 0.2
+    assert r.control_inputs.sum() < runs.sum() / hold
