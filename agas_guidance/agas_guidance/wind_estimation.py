@@ -203,7 +203,7 @@ class WindEstimator:
             tau = lag_time_s(plant, alt[rows])[:, None]
             accel = (velocity_enu[rows, :2] - self._last_velocity[rows]) / self.dt
             z = (velocity_enu[rows, :2] - air + tau * accel
-                 - self.forecast.take(rows).at(alt[rows]))
+                 - self.forecast.at_rows(rows, alt[rows]))
             var = ((1.0 + 2.0 * (tau / self.dt) ** 2) * velocity_sigma_mps[rows, :2] ** 2
                    + self.params.model_sigma_mps ** 2)
             r = var[:, :, None] * np.eye(2)
@@ -246,14 +246,14 @@ class WindEstimator:
 
     def predicted_grid(self, altitude_m: np.ndarray, rows=None) -> np.ndarray:
         """Predicted wind (m, G, 2), m/s, at altitudes (m, G) of the drops ``rows`` (default
-        all): :meth:`predicted` for every level of every drop in one call (the forecast table
-        of each drop repeated G times)."""
+        all): :meth:`predicted` for every level of every drop in one call (each drop's
+        forecast table looked up at its G levels)."""
         m, g = altitude_m.shape
         rows = np.arange(self.n) if rows is None else np.asarray(rows)
         cols = np.repeat(rows, g)
         z = altitude_m.reshape(-1)
         rho = self.correlation(z, cols)
-        wind = self.forecast.take(cols).at(z) + rho[:, None] * self.ref_error[cols]
+        wind = self.forecast.at_rows(cols, z) + rho[:, None] * self.ref_error[cols]
         return wind.reshape(m, g, 2)
 
     def predicted_variance(self, altitude_m: np.ndarray) -> np.ndarray:

@@ -72,3 +72,17 @@ def test_a_descent_through_the_knots_and_below_the_ground():
         keep = np.arange(n) != 3
         np.testing.assert_allclose(got[keep], ref[keep], rtol=0, atol=1e-9)
     assert (z < 0.0).all()
+
+
+def test_rows_looked_up_in_place_equal_the_taken_table():
+    """at_rows (pip's predicted-wind grid: each drop's table at many levels) gives the numbers
+    of take(rows).at(z), rows repeated, without building the taken table."""
+    rng = np.random.default_rng(11)
+    alts = [np.concatenate([[0.0], np.sort(rng.uniform(1, 3000, rng.integers(1, 40)))])
+            for _ in range(9)]
+    table = AltitudeTable(alts, [rng.normal(size=(a.size, 2)) for a in alts])
+    rows = np.repeat(np.arange(9), 41)[rng.permutation(9 * 41)]
+    z = rng.uniform(-50.0, 3100.0, rows.size)
+    assert np.array_equal(table.at_rows(rows, z), table.take(rows).at(z))
+    with pytest.raises(ValueError, match='out of range'):
+        table.at_rows(np.array([9]), np.array([1.0]))

@@ -71,6 +71,7 @@ class AltitudeTable:
         self._segments = np.ascontiguousarray(segments)
         self._bottom = alt[:, 0].copy()
         self._hint = np.full(n, -1, np.int64)   # each row's segment at the last call (-1: none)
+        self._rows = np.arange(n)
 
     @property
     def n(self) -> int:
@@ -89,10 +90,25 @@ class AltitudeTable:
         kernels.lookup(*self.kernel_arrays(), z, out)
         return out
 
+    def at_rows(self, rows: np.ndarray, z: np.ndarray) -> np.ndarray:
+        """Values (k, m) of the rows ``rows`` (k,) at the altitudes ``z`` (k,), the same
+        numbers as ``take(rows).at(z)`` without building that table (a row may repeat)."""
+        rows = np.ascontiguousarray(rows, dtype=np.int64)
+        z = np.ascontiguousarray(z, dtype=float)
+        if rows.shape != z.shape or rows.ndim != 1:
+            raise ValueError(f'rows of shape {rows.shape} for altitudes of shape {z.shape}')
+        if rows.size and not 0 <= rows.min() <= rows.max() < self.n:
+            raise ValueError(f'rows out of range [0, {self.n})')
+        out = np.empty((self._m, z.size))
+        kernels.lookup(self.altitude, self._bottom, self._top, self._segments,
+                       np.full(z.size, -1, np.int64), rows, z, out)
+        return out.T
+
     def kernel_arrays(self) -> tuple:
         """The table as the compiled look-up (:func:`agas_sim.core.kernels.segment_of`)
-        reads it: altitudes, bottoms, tops, segments and the per-row search hints."""
-        return self.altitude, self._bottom, self._top, self._segments, self._hint
+        reads it: altitudes, bottoms, tops, segments, the per-row search hints and the rows
+        (each query of a row's own altitude)."""
+        return self.altitude, self._bottom, self._top, self._segments, self._hint, self._rows
 
     def take(self, rows) -> 'AltitudeTable':
         """The tables of the drops ``rows`` (index array or mask)."""

@@ -181,7 +181,7 @@ _NO_DRIVE = np.zeros((2, 1))
 _NO_DRIVES = np.zeros((3, 2, 1))
 _NO_WIND = np.zeros((2, 0))
 _NO_TABLE = (np.zeros((1, 2)), np.zeros(1), np.zeros(1), np.zeros((4, 1)),
-             np.zeros(1, np.int64))
+             np.zeros(1, np.int64), np.zeros(1, np.int64))
 _NO_GRID = (np.zeros((2, 2)), np.zeros(1, np.int64), np.ones(1), 1)
 #: The troposphere's density exponent: rho = RHO0 * (1 - L h / T0) ** this.
 _DENSITY_EXPONENT = atmosphere.G0 / (atmosphere.R_AIR * atmosphere.LAPSE) - 1.0

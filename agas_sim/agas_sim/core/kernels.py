@@ -34,21 +34,23 @@ WIND_TABLE, WIND_GRID, WIND_GIVEN = 0, 1, 2
 
 
 @numba.njit(cache=True)
-def segments_of(altitude, bottom, top, hint, z, flat, zc):
-    """Rows of an altitude table (:class:`~agas_sim.core.altitude_tables.AltitudeTable`):
-    each row i's height ``z[i]`` clamped to the row's table, ``zc[i]``, and the flat index
-    ``flat[i]`` of the segment j with start < zc <= end (the first segment: zc <= end). A
-    descending canopy stays in its segment for many calls, so the search walks from the row's
-    last segment (``hint[i]``, updated); without one (-1) it bisects. Walk and bisection find
-    the same unique j, so the values never depend on the history of calls."""
+def segments_of(altitude, bottom, top, hint, rows, z, flat, zc):
+    """Queries of an altitude table (:class:`~agas_sim.core.altitude_tables.AltitudeTable`):
+    query q's height ``z[q]`` in row ``rows[q]``, clamped to that row's table, ``zc[q]``, and
+    the flat index ``flat[q]`` of the segment j with start < zc <= end (the first segment:
+    zc <= end). A descending canopy stays in its segment for many calls, so the search walks
+    from the query's last segment (``hint[q]``, updated); without one (-1) it bisects. Walk
+    and bisection find the same unique j, so the values never depend on the history of
+    calls."""
     last = altitude.shape[1] - 2                   # segments per row minus one
-    for i in range(z.shape[0]):
-        h = z[i]
+    for q in range(z.shape[0]):
+        i = rows[q]
+        h = z[q]
         if h < bottom[i]:
             h = bottom[i]
         if h > top[i]:
             h = top[i]
-        j = hint[i]
+        j = hint[q]
         if j < 0:
             lo, hi = 0, last
             while lo < hi:
@@ -63,20 +65,20 @@ def segments_of(altitude, bottom, top, hint, z, flat, zc):
                 j -= 1
             while j < last and h > altitude[i, j + 1]:
                 j += 1
-        hint[i] = j
-        flat[i] = i * (last + 1) + j
-        zc[i] = h
+        hint[q] = j
+        flat[q] = i * (last + 1) + j
+        zc[q] = h
 
 
 @numba.njit(cache=True)
-def lookup(altitude, bottom, top, segments, hint, z, out):
-    """Values (m, n) of the rows of an altitude table at heights ``z`` (n,): linear in each
-    segment, ``base + slope * zc``, from the table's (2m, segments) ``segments`` rows
-    (m bases, then m slopes)."""
+def lookup(altitude, bottom, top, segments, hint, rows, z, out):
+    """Values (m, n) of an altitude table at the queries' heights ``z`` (n,) in their rows
+    ``rows`` (n,) (:func:`segments_of`): linear in each segment, ``base + slope * zc``, from
+    the table's (2m, segments) ``segments`` rows (m bases, then m slopes)."""
     n = z.shape[0]
     m = out.shape[0]
     flat, zc = np.empty(n, np.int64), np.empty(n)
-    segments_of(altitude, bottom, top, hint, z, flat, zc)
+    segments_of(altitude, bottom, top, hint, rows, z, flat, zc)
     for i in range(n):
         for c in range(m):
             out[c, i] = segments[c, flat[i]] + segments[m + c, flat[i]] * zc[i]
@@ -127,7 +129,7 @@ def derivative(constants, y, rho, wind_en, drive_enu, driven, k):
 
 @numba.njit(cache=True, error_model='numpy')
 def rk4_stage(stage, h, constants, ground, y0, ys, power, rho_scale, wind_mode, wind_given,
-              altitude, bottom, top, segments, hint, gust, gusty, grid_wind, grid_base,
+              altitude, bottom, top, segments, hint, rows, gust, gusty, grid_wind, grid_base,
               grid_spacing, grid_last, drives, yaw, turn_rate, driven, drive_enu, k, y_next,
               base_next, h_next):
     """Stage ``stage`` (0-3) of a classical RK4 step of ``h`` s over n drops.
@@ -135,7 +137,7 @@ def rk4_stage(stage, h, constants, ground, y0, ys, power, rho_scale, wind_mode, 
     The stage's state ``ys`` (6, n) has the density ``rho_scale * power`` (n,) (the
     troposphere: ``power = base ** exponent`` from numpy, ``rho_scale = RHO0``); its wind,
     by ``wind_mode``: :data:`WIND_TABLE`, looked up here in the table (``altitude``,
-    ``bottom``, ``top``, ``segments``, ``hint``: an
+    ``bottom``, ``top``, ``segments``, ``hint``, ``rows``: an
     :class:`~agas_sim.core.altitude_tables.AltitudeTable`), plus ``gust`` (2, n) if ``gusty``;
     :data:`WIND_GRID`, interpolated here on a uniform grid per column (``grid_wind`` (N, 2)
     rows from ``grid_base`` (n,), spacing ``grid_spacing`` (n,) m, levels 0..``grid_last``:
@@ -159,7 +161,7 @@ def rk4_stage(stage, h, constants, ground, y0, ys, power, rho_scale, wind_mode, 
     sixth = h / 6.0
     if table:
         flat, zc = np.empty(n, np.int64), np.empty(n)
-        segments_of(altitude, bottom, top, hint, ys[2], flat, zc)
+        segments_of(altitude, bottom, top, hint, rows, ys[2], flat, zc)
     for i in range(n):
         if table:
             j = flat[i]
