@@ -20,8 +20,8 @@ itself. At each navigation epoch (also while an action is being held: receding h
 4. **Prediction** of each candidate's impact point, all n x K at once, with the plant's own
    equations: from the navigation estimate (filtered position, GPS velocity, heading) the
    candidates are integrated by :func:`agas_sim.core.dynamics.rk4_step` with a coarse step
-   ``step_s`` (riser drive :func:`~agas_sim.core.dynamics.riser_drive` of the valves vented
-   for the hold time,
+   ``step_s`` (riser drive of :func:`~agas_sim.core.dynamics.riser_drive`'s form, compiled
+   in :func:`_valve_drives`, of the valves vented for the hold time,
    their contraction following the actuators' first-order lags (vent 1.5 s, re-pressurise
    0.8 s: :mod:`agas_sim.core.pma`'s nominal time constants, from the contraction the law
    tracks from the valves' reports with the same lags),
@@ -68,10 +68,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 from agas_sim.core.altitude_tables import AltitudeTable
-from agas_sim.core.dynamics import (PlantParams, PlantState, riser_drive, rk4_step,
+from agas_sim.core.dynamics import (PlantParams, PlantState, rk4_step,
                                     steady_descent_rate)
 from agas_sim.core.pma import PRESSURISE_TIME_CONSTANT_S, VENT_TIME_CONSTANT_S
 
@@ -221,14 +222,13 @@ def predict_impacts(plant: PlantParams, state: PlantState, turn_rate: np.ndarray
         t = (i * step_s + stages)[:, None]                            # (3, 1)
         # the valves' first-order lags (pma): a vented riser vents from its contraction at
         # the start and re-pressurises after the hold; the others re-pressurise from theirs
-        after = np.exp(-np.maximum(t - hold[:m], 0.0) / PRESSURISE_TIME_CONSTANT_S)[..., None]
-        c = np.where(vented[:m],
-                     np.where(t[..., None] <= hold[:m, None],
-                              start[:m] * np.exp(-t / VENT_TIME_CONSTANT_S)[..., None],
-                              1.0 + (c_hold[:m] - 1.0) * after),
-                     1.0 + (start[:m] - 1.0) * np.exp(-t / PRESSURISE_TIME_CONSTANT_S)[
-                         ..., None])
-        d = riser_drive(vented[:m], c, sub.dual_input_factor).transpose(0, 2, 1)  # (3, 2, m)
+        # (the exponentials here, numpy's; the rest in _valve_drives)
+        after = np.exp(-np.maximum(t - hold[:m], 0.0) / PRESSURISE_TIME_CONSTANT_S)
+        d = np.empty((3, 2, m))
+        _valve_drives(vented[:m], start[:m], c_hold[:m], hold[:m], t[:, 0],
+                      np.exp(-t[:, 0] / VENT_TIME_CONSTANT_S),
+                      np.exp(-t[:, 0] / PRESSURISE_TIME_CONSTANT_S), after,
+                      sub.dual_input_factor, d)
         nxt = rk4_step(sub, PlantState(pos=pos[:m], vel=vel[:m], yaw=yaw[:m]), 0.0, step_s,
                        grid, d)
         up = pos[:m, 2] > 0.0
@@ -252,6 +252,37 @@ def predict_impacts(plant: PlantParams, state: PlantState, turn_rate: np.ndarray
     impact = np.empty((n * k, 2))
     impact[order] = pos[:, :2] + below + coast
     return impact.reshape(k, n, 2).transpose(1, 0, 2)
+
+
+@numba.njit(cache=True)
+def _valve_drives(vented, start, c0_hold, hold, t, vent_decay, pressurise_decay, after,
+                  dual_input_factor, out):
+    """Riser drive (3, 2, m), body frame, of the candidate columns at the three RK4 sample
+    times ``t`` (3,) s of a step (numba): each riser's contraction c under the valves' lags
+    (a vented riser: ``start * vent_decay`` up to its ``hold``, then ``1 + (c0_hold - 1)
+    after``; the others ``1 + (start - 1) * pressurise_decay``; the exponentials come from
+    numpy), and :func:`~agas_sim.core.dynamics.riser_drive` of them: x = (1 - c_A) -
+    (1 - c_C), y = (1 - c_B) - (1 - c_D), times the dual-input factor where two or more valves
+    are vented (the same numbers as riser_drive's product with the riser directions: its
+    other terms are exact zeros)."""
+    free = np.empty(4)
+    for i in range(vented.shape[0]):
+        count = 0
+        for r in range(4):
+            count += vented[i, r]
+        scale = dual_input_factor[i] if count >= 2 else 1.0
+        for s in range(3):
+            for r in range(4):
+                if vented[i, r]:
+                    if t[s] <= hold[i]:
+                        c = start[i, r] * vent_decay[s]
+                    else:
+                        c = 1.0 + (c0_hold[i, r] - 1.0) * after[s, i]
+                else:
+                    c = 1.0 + (start[i, r] - 1.0) * pressurise_decay[s]
+                free[r] = 1.0 - c
+            out[s, 0, i] = (free[0] - free[2]) * scale
+            out[s, 1, i] = (free[1] - free[3]) * scale
 
 
 class PipGuidance:
