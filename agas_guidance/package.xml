@@ -29,6 +29,7 @@
     <!-- pip-only: no rosdep key; pip install them (versions: requirements.lock,
          docs/ros2_setup.md) -->
     <agas_pip_depend>filterpy</agas_pip_depend>
+    <agas_pip_depend>numba</agas_pip_depend>
     <!-- the Monte Carlo's Dask backend and Parquet store (imported only when used) -->
     <agas_pip_depend>dask</agas_pip_depend>
     <agas_pip_depend>distributed</agas_pip_depend>

@@ -4,14 +4,17 @@
 
 Flies the paper study (montecarlo_paper.yaml, its seed) with `bang_bang` and with `pip` in one
 process (best of --repeat each) and prints both wall times and their ratio (target: pip <=
-3x bang-bang; also the process CPU times, the fairer figure on a loaded machine), and the
+3x bang-bang; also the process CPU times, the fairer figure on a loaded machine), the
 time of pip's decisions: per call of the law's decision (all the drops
-deciding at that epoch, n x K candidates predicted at once) and per drop decision. The node
+deciding at that epoch, n x K candidates predicted at once) and per drop decision, and the two
+studies' wall times with the default settings (every core, as `agas montecarlo` flies them;
+its per-study costs, the pool and the sampling, are the same for both laws). The node
 graph's real-time factor with pip: bench/bench_drop.py (target >= 50x).
 """
 from __future__ import annotations
 
 import argparse
+import os
 import time
 
 from agas_guidance import montecarlo as mc
@@ -58,6 +61,19 @@ def main() -> None:
           f'({100 * spent / cpus["pip"]:.0f} % of the CPU); {1e3 * spent / len(calls):.2f} ms '
           f'a call ({drops / len(calls):.0f} drops x ({len(pip.PipParams().candidates()[1])} + '
           f'1 held) candidates), {1e6 * spent / drops:.0f} us a drop decision')
+    pip.PipGuidance._decide = decide
+    # the studies as `agas montecarlo` flies them by default: every core, the pool's fork
+    # server already up (a first study warms it)
+    workers = len(os.sched_getaffinity(0))
+    mc.run_montecarlo(mc.config_from_dict(base.to_doc(), runs=20), workers=workers)
+    default = {}
+    for law in ('bang_bang', 'pip'):
+        config = mc.config_from_dict(base.to_doc(), runs=args.runs, law=law)
+        default[law] = min(mc.run_montecarlo(config, workers=workers).wall_s
+                           for _ in range(args.repeat))
+    ratio = default['pip'] / default['bang_bang']
+    print(f'default settings ({workers} workers): bang_bang {default["bang_bang"]:.2f} s, pip '
+          f'{default["pip"]:.2f} s wall: pip / bang_bang {ratio:.2f}x (target <= 3x)')
 
 
 if __name__ == '__main__':
