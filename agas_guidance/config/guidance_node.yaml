@@ -24,5 +24,5 @@ guidance_node:
     wind_correlation_length_m: 300.0   # pip: fading of the measured forecast error
     gas_budget_inputs: 25         # pip: inputs it may spend (the PMA budget)
     world_frame: map
-    recover_timeout_s: 5.0        # a restarted node waits this long for the plant's state
+    recover_timeout_s: 20.0       # a restarted node waits up to this long for the plant's state
     message_loss: ''              # faults (docs/faults.md), e.g. '/pma/command=0.2'

@@ -11,5 +11,5 @@ pma_node:
     stuck_from_s: 0.0
     leak_rate_inputs_per_s: 0.0      # no leak
     leak_from_s: 0.0
-    recover_timeout_s: 5.0           # a restarted node waits this long for the plant's state
+    recover_timeout_s: 20.0          # a restarted node waits up to this long for the plant's state
     message_loss: ''                 # e.g. '/pma/state=0.2'
