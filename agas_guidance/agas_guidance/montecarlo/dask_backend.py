@@ -132,7 +132,13 @@ class DaskBackend:
         try:
             while pending:
                 try:
-                    done, _ = wait(list(pending), timeout=POLL_S, return_when='FIRST_COMPLETED')
+                    # distributed.wait waits on the default client's event loop: make it this
+                    # backend's (another client of the process, e.g. the caller's own, runs
+                    # another loop, and a chunk recomputed after a lost worker then fails with
+                    # "bound to a different event loop" in result())
+                    with self.client.as_current():
+                        done, _ = wait(list(pending), timeout=POLL_S,
+                                       return_when='FIRST_COMPLETED')
                 except TimeoutError:
                     done = ()
                 while events:

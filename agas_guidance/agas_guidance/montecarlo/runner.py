@@ -89,6 +89,9 @@ def _worker_chunk(config: MonteCarloConfig, indices: Sequence[int], chunk: int) 
 #: server imports the engine: half the time of the paper study's 600 drops in one process;
 #: 600 drops on two processes: 400 here, 200 in the pool).
 MAIN_SHARE = 2.0
+#: Longest wait for the pool's processes to start after this process flew its chunk, s (the
+#: fork server imports the engine in ~1 s).
+POOL_START_TIMEOUT_S = 120.0
 
 
 def chunks_of(runs: int, workers: int, chunk_size: int | None = None,
@@ -269,7 +272,10 @@ def _fly_shared(config, parts, workers, report) -> Iterator[tuple[int, dict]]:
     try:
         submitter.start()
         yield 0, fly_here(0)
-        submitter.join()
+        submitter.join(POOL_START_TIMEOUT_S)
+        if submitter.is_alive():
+            raise RuntimeError(f'the local pool did not start within {POOL_START_TIMEOUT_S:g} '
+                               's (its fork server: agas_guidance.montecarlo_pool)')
         if failed:
             raise failed[0]
         for c, f in futures.items():
@@ -284,7 +290,7 @@ def _fly_shared(config, parts, workers, report) -> Iterator[tuple[int, dict]]:
     except BaseException:
         # Interrupted (SIGINT) or failed: stop the pool processes now rather than wait for
         # the chunks they are flying; whatever was handed out before is kept by the caller.
-        submitter.join()
+        submitter.join(POOL_START_TIMEOUT_S)
         for proc in set(multiprocessing.active_children()) - before:
             proc.terminate()
         raise
