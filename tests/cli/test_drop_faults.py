@@ -114,7 +114,10 @@ def test_actuator_and_compass_faults_fly_the_same_in_the_graph_and_the_core(agas
 def test_a_killed_recorder_does_not_end_the_drop_and_its_bag_is_recovered(agas, tmp_path,
                                                                           fault_free):
     bag = tmp_path / 'bag'
-    r = run_json(agas, '--bag', str(bag), '--kill', 'bag_recorder@40')
+    # The recorder makes its data durable every flush_period_s (0.1 s) of wall time, so a
+    # SIGKILL loses at most that: paced at 40x real time, 4 s of sim time a period (unpaced
+    # the graph runs at ~140x, 14 s a period, and the bound below would measure its speed)
+    r = run_json(agas, '--bag', str(bag), '--kill', 'bag_recorder@40', '--rate', '40')
     assert [k['node'] for k in r['killed']] == ['bag_recorder']
     assert r['miss_m'] == pytest.approx(fault_free['miss_m'], abs=1.0)
     rec = agas('bag', 'recover', str(bag), '--json')
