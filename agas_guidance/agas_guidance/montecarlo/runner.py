@@ -150,8 +150,8 @@ def run_montecarlo(config: MonteCarloConfig, workers: int = 1, chunk_size: int |
     workers : int
         Without ``scheduler``: processes flying chunks at once, this one and ``workers - 1``
         processes of a local pool (:mod:`agas_guidance.montecarlo_pool`). This process
-        flies the first
-        chunk, then any chunk no pool process has started yet. Ignored with a scheduler.
+        flies the first chunk, then any chunk no pool process has started yet. Ignored with
+        a scheduler.
     chunk_size : int, optional
         Drops per chunk (default: :func:`chunks_of`). The results do not depend on it, nor
         on ``workers`` or ``scheduler``.
