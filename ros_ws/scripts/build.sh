@@ -17,7 +17,9 @@ cat > "$venv/bin/agas" <<SHIM
 exec "$root/ros_ws/install/agas_tools/lib/agas_tools/agas" "\$@"
 SHIM
 chmod +x "$venv/bin/agas"
-# Compile the plant's numba kernels once (numba caches them beside the sources), so that the
-# first drop of a test or a node does not spend ~2 s compiling them: a 2-drop study.
-"$venv/bin/agas" montecarlo --runs 2 --workers 1 --json > /dev/null
+# Compile the numba kernels once (numba caches them beside the sources), so that the first
+# drop of a test or a node does not spend seconds compiling them: 2 drops of each law, with and
+# without turbulence (pip's candidate kernel and the gust path are kernels of their own).
+"$venv/bin/agas" montecarlo --runs 2 --workers 1 --json \
+  --sweep scenario.guidance.law=bang_bang,pip scenario.turbulence_w20_mps=0,7.7 > /dev/null
 touch "$root/ros_ws/install/.agas-built"

@@ -4,6 +4,7 @@ replayed truth lands where the drop's summary says."""
 from __future__ import annotations
 
 import json
+import time
 from pathlib import Path
 
 import numpy as np
@@ -31,11 +32,49 @@ def test_open_loop_replay_reproduces_the_recorded_commands_and_miss(ros_context,
     assert len(result.recorded) > 200
     assert result.identical, (f'{name}: command {result.first_difference} differs '
                               f'({len(result.replayed)} replayed, {len(result.recorded)} '
-                              'recorded); if guidance changed on purpose, regenerate the bag '
-                              '(bags/README.md)')
+                              f'recorded; guidance: {result.guidance_waiting}); if guidance '
+                              'changed on purpose, regenerate the bag (bags/README.md)')
     assert round(result.miss_m, 3) == recorded['miss_m']
     np.testing.assert_allclose(result.impact_enu_m, result.touchdown_enu_m, atol=1e-9)
     np.testing.assert_allclose(result.impact_enu_m, recorded['impact_enu_m'], atol=1e-3)
+
+
+def test_the_replay_does_not_depend_on_how_long_guidance_takes(ros_context, monkeypatch):
+    """Guidance's first epochs made slow (0.6 s each, as on a loaded machine or while a kernel
+    compiles): the player publishes the next step of the bag only once guidance has taken
+    every message, so no input queue overflows and every command is still reproduced. (Paced
+    by the commands received instead, the replay ran ahead during such epochs, guidance's
+    queues overflowed and it stopped after 1-2 commands: a CI failure of the pip bag.)"""
+    from agas_guidance.nodes.guidance_node import GuidanceNode
+    epoch, slow = GuidanceNode._epoch, []
+
+    def slow_epoch(node, ns):
+        if len(slow) < 5:
+            slow.append(ns)
+            time.sleep(0.6)
+        epoch(node, ns)
+
+    monkeypatch.setattr(GuidanceNode, '_epoch', slow_epoch)
+    result = replay_guidance(BAGS / 'sa_off', load_scenario(BAGS / 'sa_off.yaml'), ros_context)
+    assert len(slow) == 5 and result.identical and result.guidance_waiting is None
+
+
+def test_a_replay_that_loses_an_input_says_what_guidance_waited_for(ros_context, monkeypatch):
+    """The answer to the first command lost: guidance sends that command only, and the result
+    names the input its next epoch waited for."""
+    from agas_guidance.nodes.guidance_node import GuidanceNode
+    take = GuidanceNode._on_actuators
+
+    def lose_first_answer(node, msg):
+        if msg.command_stamp.sec or msg.command_stamp.nanosec:
+            take(node, msg)
+
+    monkeypatch.setattr(GuidanceNode, '_on_actuators', lose_first_answer)
+    result = replay_guidance(BAGS / 'sa_off', load_scenario(BAGS / 'sa_off.yaml'), ros_context)
+    assert len(result.replayed) == 1 and result.first_difference == 1
+    assert result.guidance_waiting.startswith('epoch t=1.000 s (last processed: t=0.000 s;')
+    assert result.guidance_waiting.endswith('waits for /pma/state answering the command of '
+                                            't=0.000 s')
 
 
 @pytest.mark.parametrize('name', sorted(REFERENCE))

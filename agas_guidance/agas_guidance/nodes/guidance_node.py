@@ -214,6 +214,22 @@ class GuidanceNode(ManagedNode):
             return ns == 0 or self._resume is not None or self._gave_up_waiting()
         return self._last_ns in self._answers
 
+    def waiting_for(self) -> str | None:
+        """What the next epoch waits for (None if no epoch's fix is held): a diagnosis for
+        a guidance that stopped answering, e.g. in an open-loop replay."""
+        pending = sorted(t for t in self._fixes if self._last_ns is None or t > self._last_ns)
+        if not pending:
+            return None
+        ns = pending[0]
+        missing = [name for name, table in (('/gps/vel', self._vels),
+                                            ('/compass/heading', self._headings))
+                   if ns not in table]
+        if self._last_ns is not None and self._last_ns not in self._answers:
+            missing.append(f'/pma/state answering the command of t={self._last_ns * 1e-9:.3f} s')
+        last = 'none' if self._last_ns is None else f't={self._last_ns * 1e-9:.3f} s'
+        return (f'epoch t={ns * 1e-9:.3f} s (last processed: {last}; {len(pending)} fixes '
+                f'held) waits for {", ".join(missing) or "nothing"}')
+
     def _gave_up_waiting(self) -> bool:
         """A restart without the plant's state: steer as at the release after the wait."""
         self._waiting = self._wait.holding()

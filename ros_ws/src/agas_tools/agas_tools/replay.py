@@ -10,10 +10,12 @@ so the impact point (hence the miss distance) can be taken from the replayed tru
 
 Everything runs in one process, one SingleThreadedExecutor: the bag_player, the
 guidance_node with the scenario's parameters (the ones ``agas drop`` gives it), and a probe
-that collects the output. The player is paced by the replay itself, not by the wall clock:
-it publishes the bag up to :data:`LOOKAHEAD_NS` of bag time past the last command guidance
-has sent, so guidance's input queues (KEEP_LAST 50) never overflow, however loaded the
-machine; the result does not depend on timing.
+that collects the output. The player is paced by the replay itself, not by the wall clock: it
+publishes :data:`STEP_NS` of bag time, then the executor runs until no message has arrived for
+:data:`IDLE_S` (every message published has been taken and answered), and so on. Each step
+holds ~10 messages a topic, so no input queue (SIM_STREAM's KEEP_LAST 50, the probe's
+KEEP_LAST 10 of commands) can overflow, however slow guidance's epochs are on a loaded
+machine: the result does not depend on timing.
 """
 from __future__ import annotations
 
@@ -34,11 +36,10 @@ from .drop_launcher import DropFailed, node_parameters
 SENSOR_TOPICS = ('/gps/fix', '/gps/vel', '/compass/heading', '/pma/state')
 #: Ground truth replayed for the impact point.
 TRUTH_TOPICS = ('/sim/truth', '/sim/touchdown')
-#: Bag time published ahead of guidance's last command, ns: about 20 /pma/state messages.
-LOOKAHEAD_NS = 10 * 10**9
-#: Wall time without a new command after which the replay moves on (an epoch guidance does
-#: not answer, e.g. in a silent GPS outage, or the end of the flight), s.
-STALL_S = 0.5
+#: Bag time published at a time, ns: 5 navigation epochs, ~10 /pma/state messages.
+STEP_NS = 5 * 10**9
+#: Wall time without a message after which the executor has taken every one published, s.
+IDLE_S = 0.1
 
 
 @dataclass
@@ -51,6 +52,7 @@ class GuidanceReplay:
     touchdown_enu_m: np.ndarray     # replayed /sim/touchdown position
     target_enu_m: np.ndarray
     played: int                     # messages the player published
+    guidance_waiting: str | None = None   # what guidance's next epoch waited for at the end
 
     @property
     def identical(self) -> bool:
@@ -75,7 +77,7 @@ class GuidanceReplay:
                 'identical': self.identical, 'first_difference': self.first_difference,
                 'miss_m': round(self.miss_m, 3),
                 'impact_enu_m': [round(float(v), 3) for v in self.impact_enu_m],
-                'messages_played': self.played}
+                'messages_played': self.played, 'guidance_waiting': self.guidance_waiting}
 
 
 def recorded_messages(bag: Path, topic: str) -> list[bytes]:
@@ -112,10 +114,10 @@ def replay_guidance(bag: Path, scenario: Scenario, context,
     """
     from agas_interfaces.msg import ActuatorCommand, Touchdown
     from nav_msgs.msg import Odometry
-    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.executors import SingleThreadedExecutor, TimeoutException
     from rclpy.node import Node
     from rclpy.parameter import Parameter
-    from rclpy.serialization import deserialize_message
+    from rclpy.subscription import Subscription
 
     from agas_common.qos import COMMAND, LATCHED, SIM_STREAM
     from agas_guidance.nodes.guidance_node import GuidanceNode
@@ -129,31 +131,37 @@ def replay_guidance(bag: Path, scenario: Scenario, context,
     replayed, truth, touchdown = [], [], []
     deadline = time.monotonic() + timeout_s
 
+    def check_deadline(what):
+        if time.monotonic() > deadline:
+            raise DropFailed(f'guidance replay of {bag}: timed out after {timeout_s:g} s '
+                             f'waiting for {what}')
+
     def spin_until(predicate, what):
         while not predicate():
-            if time.monotonic() > deadline:
-                raise DropFailed(f'guidance replay of {bag}: timed out after {timeout_s:g} s '
-                                 f'waiting for {what}')
+            check_deadline(what)
             executor.spin_once(timeout_sec=0.01)
 
-    def progress() -> bool:
-        """Spin until a command or truth message arrives (True) or STALL_S pass (False)."""
-        before, stall = (len(replayed), len(truth)), time.monotonic() + STALL_S
-        spin_until(lambda: (len(replayed), len(truth)) != before or time.monotonic() > stall,
-                   'guidance commands')
-        return (len(replayed), len(truth)) != before
+    def drain():
+        """Run callbacks until no message has arrived for IDLE_S (timers do not count)."""
+        quiet_until = time.monotonic() + IDLE_S
+        while time.monotonic() < quiet_until:
+            check_deadline('guidance to take the replayed messages')
+            try:
+                handler, entity, _ = executor.wait_for_ready_callbacks(timeout_sec=IDLE_S)
+            except TimeoutException:
+                continue
+            handler()
+            if handler.exception() is not None:
+                raise handler.exception()
+            if isinstance(entity, Subscription):
+                quiet_until = time.monotonic() + IDLE_S
 
     def play(player):
-        horizon = player.start_ns + LOOKAHEAD_NS
+        horizon = player.start_ns
         while not player.done:
+            horizon += STEP_NS
             player.play_until(horizon)
-            if progress() and replayed:
-                stamp = deserialize_message(replayed[-1], ActuatorCommand).header.stamp
-                horizon = max(horizon, stamp.sec * 10**9 + stamp.nanosec + LOOKAHEAD_NS)
-            else:
-                horizon += LOOKAHEAD_NS
-        while progress():           # the last epochs and truth
-            pass
+            drain()
 
     with tempfile.TemporaryDirectory(prefix='agas-replay-') as tmp:
         params = node_parameters(scenario, plan_scenarios([scenario]).carp_enu_m[0],
@@ -165,8 +173,9 @@ def replay_guidance(bag: Path, scenario: Scenario, context,
                 Parameter('start_paused', value=True), Parameter('exit_at_end', value=False),
                 Parameter('publish_clock', value=False)])
             nodes.append(player)
-            nodes.append(GuidanceNode(context=context, parameter_overrides=[
-                Parameter(k, value=v) for k, v in params.items()]))
+            guidance = GuidanceNode(context=context, parameter_overrides=[
+                Parameter(k, value=v) for k, v in params.items()])
+            nodes.append(guidance)
             probe = Node('agas_replay_probe', context=context)
             nodes.append(probe)
             probe.create_subscription(ActuatorCommand, '/pma/command', replayed.append,
@@ -177,6 +186,7 @@ def replay_guidance(bag: Path, scenario: Scenario, context,
                 executor.add_node(node)
             spin_until(player.matched, 'the replay publishers to be matched')
             play(player)
+            waiting = guidance.waiting_for()
         finally:
             executor.shutdown(timeout_sec=1.0)
             for node in nodes:
@@ -187,4 +197,4 @@ def replay_guidance(bag: Path, scenario: Scenario, context,
     p, td = last.pose.pose.position, touchdown[-1].position
     return GuidanceReplay(recorded, replayed, np.array([p.x, p.y, p.z]),
                           np.array([td.x, td.y, td.z]), np.asarray(scenario.target_en, float),
-                          player.played)
+                          player.played, waiting)

@@ -189,6 +189,8 @@ def run_guidance(args: argparse.Namespace) -> int:
         sys.stdout.write(f"{args.path}: {summary['commands_replayed']} commands replayed, "
                          f"{verdict} the {summary['commands_recorded']} recorded; replayed "
                          f"truth: miss {summary['miss_m']:.3f} m\n")
+        if not result.identical and result.guidance_waiting:
+            sys.stdout.write(f'guidance: {result.guidance_waiting}\n')
     return EXIT_OK if result.identical else EXIT_FAILED
 
 
