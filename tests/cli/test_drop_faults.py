@@ -59,8 +59,10 @@ def test_a_killed_node_without_respawn_ends_the_drop_with_one_line(agas):
 
 def test_a_dead_dynamics_node_ends_the_drop_and_leaves_a_readable_bag(agas, tmp_path):
     bag = tmp_path / 'bag'
+    # Paced at 20x real time, so that the bound below checks where the bag ends, not how fast
+    # the launcher reacts (1 s of sim time is 50 ms of wall time here, 7 ms unpaced).
     proc = agas('drop', '--respawn', '--kill', 'dynamics_node@40', '--bag', str(bag),
-                timeout=300.0)
+                '--rate', '20', timeout=300.0)
     assert proc.returncode == 1
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and 'dynamics_node was killed' in lines[0]

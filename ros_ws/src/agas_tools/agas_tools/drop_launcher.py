@@ -340,6 +340,10 @@ def _monitor(scenario: Scenario, graphs: tuple[NodeGraph, ...], names: list[str]
             lambda m: predicted.__setitem__(stamp_to_ns(m.header.stamp), (m.point.x, m.point.y)),
             SIM_STREAM)
     node.create_subscription(ActuatorState, '/pma/state', on_state, SIM_STREAM)
+    # The plant's latched copy of each answer it flew with, too: a respawned pma_node's
+    # answers reach the plant (it waits for them) but may not reach this node, which can
+    # discover the new process late or, after a SIGKILL, not at all (docs/faults.md).
+    node.create_subscription(ActuatorState, '/sim/actuators', on_state, LATCHED)
     node.create_subscription(Touchdown, '/sim/touchdown', touchdown.append, LATCHED)
     node.create_subscription(PathMsg, '/guidance/plan', plan.append, LATCHED)
     announced = {name: set() for name in wait_for}
