@@ -162,8 +162,10 @@ def test_an_interrupted_study_resumes_to_the_uninterrupted_file(agas, tmp_path):
     import subprocess
     import time
     config = short_config(tmp_path)
-    common = ('montecarlo', '--config', config, '--runs', '30', '--seed', '3',
-              '--chunk-size', '2', '--json')
+    # One drop a chunk on one worker: ~70 ms a chunk, so the SIGINT after the 3rd lands in the
+    # middle (30 drops in chunks of 2 on two workers were done, now and then, before it).
+    common = ('montecarlo', '--config', config, '--runs', '40', '--seed', '3',
+              '--chunk-size', '1', '--workers', '1', '--json')
     whole = tmp_path / 'whole'
     parse_json(agas(*common, '--out', str(whole)))
     part = tmp_path / 'part'
@@ -179,12 +181,12 @@ def test_an_interrupted_study_resumes_to_the_uninterrupted_file(agas, tmp_path):
     assert err.strip().splitlines()[-1].startswith('agas montecarlo: interrupted; ')
     assert not (part / 'drops.parquet').exists()
     written = sum(read_rows(p).num_rows for p in (part / 'parts').glob('*.parquet'))
-    assert 0 < written < 30
+    assert 0 < written < 40
     resumed = parse_json(agas(*common, '--out', str(part), '--resume'))
     assert resumed['resumed_drops'] == written
     a, b = read_rows(whole / 'drops.parquet'), read_rows(part / 'drops.parquet')
-    assert a.equals(b) and a.schema.metadata == b.schema.metadata and a.num_rows == 30
-    assert a['index'].to_pylist() == list(range(30))
+    assert a.equals(b) and a.schema.metadata == b.schema.metadata and a.num_rows == 40
+    assert a['index'].to_pylist() == list(range(40))
     assert resumed['cep_m'] == pytest.approx(np.median(a['miss_m'].to_numpy()))
     assert (part / 'drops.csv').read_text() == (whole / 'drops.csv').read_text()
     assert not (part / 'parts').exists()
