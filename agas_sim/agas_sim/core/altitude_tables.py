@@ -105,7 +105,7 @@ class AltitudeTable:
         return out.T
 
     def kernel_arrays(self) -> tuple:
-        """The table as the compiled look-up (:func:`agas_sim.core.kernels.segment_of`)
+        """The table as the compiled look-up (:func:`agas_sim.core.kernels.segments_of`)
         reads it: altitudes, bottoms, tops, segments, the per-row search hints and the rows
         (each query of a row's own altitude)."""
         return self.altitude, self._bottom, self._top, self._segments, self._hint, self._rows

@@ -191,8 +191,8 @@ def rk4_stage(stage, h, constants, ground, y0, ys, power, rho_scale, wind_mode, 
                     heading = yaw[i] + turn_rate[i] * (0.0, 0.5 * h, h)[q]
                     cos, sin = np.cos(heading), np.sin(heading)
                     drive_x, drive_y = drives[q, 0, i], drives[q, 1, i]
-                    drive_enu[q, 0, i] = drive_x * cos + drive_y * (sin * -1.0)
-                    drive_enu[q, 1, i] = drive_y * cos + drive_x * (sin * 1.0)
+                    drive_enu[q, 0, i] = drive_x * cos - drive_y * sin
+                    drive_enu[q, 1, i] = drive_y * cos + drive_x * sin
             drive_e, drive_n = drive_enu[sample, 0, i], drive_enu[sample, 1, i]
         ks[3, i], ks[4, i], ks[5, i] = accelerations_of(
             constants[0, i], constants[1, i], constants[2, i], constants[3, i],
